@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.18)
+project(runout VERSION 0.1.0 DESCRIPTION "Submerged granular column collapse: LAMMPS DEM + lattice Boltzmann"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+add_compile_options(-Wall -Wextra)
+
+# Dependencies: Debian packages only (scripts/install-deps.sh installs them).
+find_package(MPI REQUIRED COMPONENTS C CXX)
+find_package(LAMMPS REQUIRED)            # LAMMPS::lammps, 29Sep2021 with GRANULAR
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(OpenMP)
+
+enable_testing()
+
+# Code version recorded in every run's provenance.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE RUNOUT_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RUNOUT_GIT_COMMIT)
+  set(RUNOUT_GIT_COMMIT "unknown")
+endif()
+
+# Dependency direction: lbmcore <- lammps-fix <- collapse <- apps; tests sit on top.
+add_subdirectory(lbmcore)
+add_subdirectory(lammps-fix)
+add_subdirectory(collapse)
+add_subdirectory(apps)
+add_subdirectory(tests)

@@ -1,0 +1,195 @@
+// runout: the command-line front end. Exit codes: 0 ok, 1 simulation failed, 2 bad input.
+#include <mpi.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "collapse/case_spec.hpp"
+#include "collapse/collapse_run.hpp"
+#include "collapse/dem_setup.hpp"
+#include "collapse/errors.hpp"
+
+#ifndef RUNOUT_VERSION
+#define RUNOUT_VERSION "unknown"
+#endif
+#ifndef RUNOUT_GIT_COMMIT
+#define RUNOUT_GIT_COMMIT "unknown"
+#endif
+#ifndef RUNOUT_CXX_FLAGS
+#define RUNOUT_CXX_FLAGS ""
+#endif
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitBadInput = 2;
+
+/// MPI for the lifetime of the program (LAMMPS needs it even on one rank).
+class MpiEnvironment {
+ public:
+  MpiEnvironment(int& argc, char**& argv) { MPI_Init(&argc, &argv); }
+  ~MpiEnvironment() { MPI_Finalize(); }
+  MpiEnvironment(const MpiEnvironment&) = delete;
+  MpiEnvironment& operator=(const MpiEnvironment&) = delete;
+};
+
+int rank_of_world() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+std::string hostname() {
+  char buf[256] = {0};
+  gethostname(buf, sizeof buf - 1);
+  return buf;
+}
+
+void write_json(const std::filesystem::path& path, const nlohmann::json& j) {
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw runout::SimulationError("cannot write " + path.string());
+}
+
+/// Everything that can be wrong with the input is found here, before anything is written.
+runout::CaseSpec load_case(const std::string& path, nlohmann::json& resolved) {
+  const nlohmann::json input = runout::read_json_file(path);
+  resolved = runout::resolve_case_json(input);
+  runout::CaseSpec spec = runout::resolve_case(input);
+  if (spec.fluid == runout::Fluid::water)
+    throw runout::InputError(
+        "fluid", "\"water\"",
+        "not available in this build: the LBM coupling is not implemented yet; use \"none\"");
+  (void)runout::derive_dem(spec);  // restitution limits of the contact law
+  return spec;
+}
+
+int simulate(const std::string& case_path, const std::string& out_dir, bool dump, bool quiet) {
+  const int rank = rank_of_world();
+  nlohmann::json resolved;
+  runout::CaseSpec spec{};
+  try {
+    spec = load_case(case_path, resolved);
+    const std::filesystem::path out(out_dir);
+    std::error_code ec;
+    if (std::filesystem::exists(out, ec) && !std::filesystem::is_directory(out, ec))
+      throw runout::InputError("--out", "\"" + out_dir + "\"", "exists and is not a directory");
+    if (rank == 0) std::filesystem::create_directories(out, ec);
+    if (ec) throw runout::InputError("--out", "\"" + out_dir + "\"", "cannot be created: " + ec.message());
+  } catch (const runout::InputError& e) {
+    if (rank == 0) std::cerr << "runout: error: " << case_path << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+
+  const std::filesystem::path out(out_dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  nlohmann::json provenance = {{"runout_version", RUNOUT_VERSION},
+                               {"git_commit", RUNOUT_GIT_COMMIT},
+                               {"compiler", std::string("g++ ") + __VERSION__},
+                               {"cxx_flags", RUNOUT_CXX_FLAGS},
+                               {"host", hostname()},
+                               {"start_utc", utc_now()}};
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  provenance["mpi_ranks"] = ranks;
+  provenance["threads"] = 1;
+  try {
+    if (rank == 0) write_json(out / "case.json", resolved);
+    runout::RunOptions options;
+    options.out_dir = out_dir;
+    options.dump = dump;
+    options.progress = !quiet && isatty(STDERR_FILENO);
+    const nlohmann::json metrics = runout::run_collapse(spec, options);
+    if (rank == 0) {
+      provenance["end_utc"] = utc_now();
+      provenance["wall_time_s"] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      provenance["exit_status"] = kExitOk;
+      write_json(out / "provenance.json", provenance);
+      if (!quiet) {
+        for (const char* key :
+             {"n_discs", "packing_fraction", "L_i", "H_i", "tau_c", "runout_norm", "height_norm",
+              "ke_peak_norm", "t_ke_peak_tau_c", "ke_total_norm", "aoa_min_deg", "aoa_max_deg", "stop_reason",
+              "t_end_tau_c_reached", "wall_time_s"})
+          std::cout << "  " << key << " = " << metrics[key]["value"].dump() << " "
+                    << metrics[key]["unit"].get<std::string>() << "\n";
+        std::cout << "runout: wrote " << (out / "metrics.json").string() << "\n";
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "runout: simulation failed: " << e.what() << "\n";
+    if (ranks > 1) MPI_Abort(MPI_COMM_WORLD, kExitFailed);
+    return kExitFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MpiEnvironment mpi(argc, argv);
+  CLI::App app{"runout: submerged granular column collapse (LAMMPS DEM + lattice Boltzmann)", "runout"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(RUNOUT_VERSION) + " (" + RUNOUT_GIT_COMMIT + ")");
+
+  std::string case_path, out_dir;
+  bool dump = false, quiet = false;
+  auto* sim = app.add_subcommand("simulate",
+                                 "Run one collapse case; writes metrics.json, series.csv, "
+                                 "profiles.csv, case.json (resolved) and provenance.json to --out");
+  sim->add_option("case", case_path, "case JSON (see `runout case-doc`)")->required();
+  sim->add_option("--out", out_dir, "output directory (created if absent)")->required();
+  sim->add_flag("--dump", dump, "also write LAMMPS dumps to OUT/dump/ for visualisation");
+  sim->add_flag("--quiet", quiet, "print nothing on success");
+
+  auto* resolve = app.add_subcommand("resolve", "Print the resolved case (every default filled in) as JSON");
+  resolve->add_option("case", case_path, "case JSON")->required();
+
+  auto* doc = app.add_subcommand("case-doc",
+                                 "Print every case parameter (default, unit, limits, source) as Markdown");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  } catch (const CLI::CallForVersion& e) {
+    app.exit(e);
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+
+  if (*sim) return simulate(case_path, out_dir, dump, quiet);
+  if (*resolve) {
+    try {
+      nlohmann::json resolved;
+      load_case(case_path, resolved);
+      if (rank_of_world() == 0) std::cout << resolved.dump(2) << "\n";
+    } catch (const runout::InputError& e) {
+      std::cerr << "runout: error: " << case_path << ": " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    return kExitOk;
+  }
+  if (*doc) {
+    std::cout << runout::case_parameter_doc();
+    return kExitOk;
+  }
+  return kExitBadInput;
+}

@@ -1,0 +1,112 @@
+// The collapse case: what a researcher writes (five required fields), every default with its source, and
+// the validation that turns bad input into one clear error. The parameter table in case_spec.cpp is the
+// single place where defaults, units, limits and provenance live; docs/CASE.md is generated from it
+// (`runout case-doc`).
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace runout {
+
+enum class Fluid { none, water };
+enum class RadiusDistribution { beta, uniform };
+
+/// Contact law parameters of one kind of contact (grain-grain or grain-wall), per metre of depth.
+struct ContactParams {
+  double kn;                        // normal spring stiffness [N/m]
+  double kt;                        // tangential spring stiffness [N/m]
+  double friction_deg;              // Coulomb friction angle [deg]
+  double restitution;               // normal coefficient of restitution, the same for every pair of sizes
+  double tangential_damping_ratio;  // tangential damping / normal damping
+  double rolling_friction;          // rolling resistance coefficient (0 = no rolling resistance)
+  double rolling_stiffness;         // rolling spring stiffness of the SDS model [N/m]
+};
+
+/// Fully resolved case (all defaults filled in). Built only by resolve_case(), so it is always valid.
+struct CaseSpec {
+  // required
+  double volume_cm3;    // column area per metre of depth, in cm^3 (1 m depth)
+  double aspect_ratio;  // a = H_i / L_i
+  Fluid fluid;
+  std::uint32_t seed;
+  double t_end_tau_c;  // simulated time after gate removal, in units of tau_c
+
+  struct Grains {
+    double r_min, r_max;  // radius bounds at scale 1 [m]
+    RadiusDistribution distribution;
+    double beta_a, beta_b;
+    double density;  // [kg/m^3]
+    double scale;    // grain-scale factor: radii multiplied, column kept
+  } grains;
+
+  ContactParams contact;
+  ContactParams walls;
+
+  struct Dem {
+    double dt_factor;   // dt = dt_factor * contact time of the smallest pair
+    double skin_radii;  // neighbour skin in units of the largest radius
+    double gravity;     // [m/s^2]
+  } dem;
+
+  struct Deposition {
+    double overfill_diameters;            // deposit this far above H_i before trimming, in max diameters
+    double compaction_damping_per_tau_c;  // viscous damping rate of the frictionless compaction
+    double relax_ke_threshold;            // relaxation ends when KE / E_0 stays below this...
+    double relax_hold_tau_c;              // ...for this long
+    double relax_max_tau_c;               // and in any case after this long
+  } deposition;
+
+  struct Domain {
+    double length_factor;  // right end wall at length_factor * L_i
+    double height_factor;  // domain top at height_factor * H_i
+  } domain;
+
+  struct Output {
+    double sample_interval_tau_c;
+    std::vector<double> profile_times_tau_c;
+    double profile_dx_diameters;
+    double dump_interval_tau_c;
+  } output;
+
+  struct Stop {
+    double settle_ke_threshold;  // KE of the main mass / E_0
+    double settle_hold_tau_c;
+    double settle_after_tau_c;
+  } stop;
+
+  struct Measure {
+    int front_min_contacts;
+    double aoa_time_tau_c;
+    double aoa_skip_diameters;
+    double aoa_window_diameters;
+  } measure;
+};
+
+/// Validates `input` against the parameter table, fills defaults and returns the resolved case as JSON
+/// (keys sorted, every parameter present). Throws InputError naming the JSON path and the value.
+nlohmann::json resolve_case_json(const nlohmann::json& input);
+
+/// resolve_case_json + conversion to the typed struct.
+CaseSpec resolve_case(const nlohmann::json& input);
+
+/// Parses a case file; malformed JSON is an InputError naming the file, line and column.
+nlohmann::json read_json_file(const std::string& path);
+
+/// Markdown table of every parameter: path, default, unit, limits, source, meaning.
+std::string case_parameter_doc();
+
+/// Quantities derived from a case, never typed by a user.
+struct CaseGeometry {
+  double area;           // column area [m^2 per m]
+  double L_i, H_i;       // initial column length and height [m]
+  double tau_c;          // sqrt(H_i / g) [s]
+  double r_min, r_max;   // scaled radius bounds [m]
+  double mean_radius;    // expected radius of the distribution [m]
+  double mean_diameter;  // 2 * mean_radius [m]
+};
+CaseGeometry case_geometry(const CaseSpec& spec);
+
+}  // namespace runout

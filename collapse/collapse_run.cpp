@@ -1,0 +1,459 @@
+#include "collapse/collapse_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "collapse/contact_law.hpp"
+#include "collapse/dem_setup.hpp"
+#include "collapse/deposition.hpp"
+#include "collapse/errors.hpp"
+#include "collapse/grain_sizes.hpp"
+#include "collapse/lammps_session.hpp"
+#include "collapse/measure.hpp"
+
+namespace runout {
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+constexpr double kPi = 3.14159265358979323846;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Energies {
+  double translational = 0.0, rotational = 0.0, potential = 0.0;
+};
+
+/// Kinetic energy of discs per metre of depth: 1/2 m v^2 + 1/2 (1/2 m r^2) omega^2 (disc inertia; LAMMPS's
+/// compute erotate/sphere would use the sphere's 2/5). Potential m g y above the base.
+Energies energies(const GrainState& s, const std::vector<bool>* mask, double g) {
+  Energies e;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (mask && !(*mask)[i]) continue;
+    e.translational += 0.5 * s.m[i] * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]);
+    e.rotational += 0.25 * s.m[i] * s.r[i] * s.r[i] * s.omega[i] * s.omega[i];
+    e.potential += s.m[i] * g * s.y[i];
+  }
+  return e;
+}
+
+/// Measurements of one snapshot.
+struct Snapshot {
+  double t_tau_c = 0.0;
+  measure::Extent front;   // from discs with >= front_min_contacts contacts to the main mass
+  std::vector<bool> main;  // the main mass
+  std::size_t n_main = 0;
+  Energies all, main_mass;
+};
+
+Snapshot measure_snapshot(const GrainState& s, const CaseSpec& spec, double t_tau_c) {
+  Snapshot snap;
+  snap.t_tau_c = t_tau_c;
+  const auto discs = s.discs();
+  const auto graph = measure::build_contacts(discs);
+  snap.main = measure::main_cluster(graph);
+  snap.n_main = static_cast<std::size_t>(std::count(snap.main.begin(), snap.main.end(), true));
+  const auto qualifying = measure::qualifying_discs(graph, snap.main, spec.measure.front_min_contacts);
+  snap.front = measure::extent(discs, qualifying);
+  snap.all = energies(s, nullptr, spec.dem.gravity);
+  snap.main_mass = energies(s, &snap.main, spec.dem.gravity);
+  return snap;
+}
+
+struct Profile {
+  double t_tau_c;
+  bool from_final_state;
+  std::vector<double> x, h;
+};
+
+Profile surface(const GrainState& s, const std::vector<bool>& main, double dx, double t_tau_c,
+                bool final_state) {
+  double x_max = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (main[i]) x_max = std::max(x_max, s.x[i] + s.r[i]);
+  const auto n = static_cast<std::size_t>(std::ceil(x_max / dx)) + 1;
+  Profile p{t_tau_c, final_state, {}, measure::surface_profile(s.discs(), main, 0.0, dx, n)};
+  p.x.resize(n);
+  for (std::size_t k = 0; k < n; ++k) p.x[k] = (k + 0.5) * dx;
+  return p;
+}
+
+/// Writes `text` to `path` atomically (temporary file + rename): a reader never sees half a file.
+void write_file(const std::filesystem::path& path, const std::string& text) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw SimulationError("cannot write " + tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw SimulationError("cannot rename " + tmp + " to " + path.string() + ": " + ec.message());
+}
+
+/// Broadcasts a decision taken on rank 0.
+bool bcast_flag(bool flag, MPI_Comm comm) {
+  int v = flag ? 1 : 0;
+  MPI_Bcast(&v, 1, MPI_INT, 0, comm);
+  return v != 0;
+}
+
+/// Runs under gravity until KE / E_pot stays below `threshold` for `hold` seconds, at most `max_time`.
+RelaxResult relax(LammpsSession& lmp, double dt, double chunk_time, double threshold, double hold,
+                  double max_time, double g, MPI_Comm comm, bool& first) {
+  RelaxResult r;
+  const long long chunk = std::max(1LL, static_cast<long long>(std::llround(chunk_time / dt)));
+  double quiet = 0.0;
+  while (r.time_s < max_time) {
+    run_steps(lmp, chunk, first);
+    r.steps += chunk;
+    r.time_s += chunk * dt;
+    const GrainState s = lmp.gather();
+    bool done = false;
+    if (lmp.rank() == 0) {
+      const Energies e = energies(s, nullptr, g);
+      r.final_ke_ratio = (e.translational + e.rotational) / e.potential;
+      if (std::getenv("RUNOUT_DEBUG_RELAX"))
+        std::fprintf(stderr, "relax t=%g KE/E=%g\n", r.time_s, r.final_ke_ratio);
+      quiet = r.final_ke_ratio < threshold ? quiet + chunk * dt : 0.0;
+      done = quiet >= hold;
+    }
+    if (bcast_flag(done, comm)) {
+      r.converged = true;
+      break;
+    }
+  }
+  return r;
+}
+
+/// Box, walls and commands shared by the preparation phases.
+struct Scene {
+  std::vector<std::string> box;
+  std::string gravity, guard;
+  double L_box;
+};
+
+Scene make_scene(const CaseSpec& spec, const CaseGeometry& geo, const DemParameters& dem) {
+  Scene sc;
+  sc.L_box = spec.domain.length_factor * geo.L_i;
+  const double overfill = spec.deposition.overfill_diameters * 2.0 * geo.r_max;
+  const double y_top = spec.domain.height_factor * (geo.H_i + overfill);
+  const double pad = 2.0 * geo.r_max;
+  sc.box = box_commands(-pad, sc.L_box + pad, -pad, y_top, dem.skin, dem.dt);
+  // Grain speeds beyond 10x the free-fall speed from the top of the box are not physical: instability.
+  const double g = spec.dem.gravity;
+  sc.guard = "fix guard all runout/guard every 100 vmax " + num(10.0 * std::sqrt(2.0 * g * y_top));
+  sc.gravity = "fix gravity all gravity " + num(g) + " vector 0 -1 0";
+  return sc;
+}
+
+std::vector<std::string> wall_commands(const CaseSpec& spec, const CaseGeometry& geo,
+                                       const DemParameters& dem, const Scene& sc, double friction_deg) {
+  return {
+      wall_fix_command(kBaseFix, spec.walls, dem.tsuji_walls, friction_deg, "yplane 0 NULL"),
+      wall_fix_command(kLeftWallFix, spec.walls, dem.tsuji_walls, friction_deg, "xplane 0 NULL"),
+      wall_fix_command("end", spec.walls, dem.tsuji_walls, friction_deg, "xplane NULL " + num(sc.L_box)),
+      wall_fix_command(kGateFix, spec.walls, dem.tsuji_walls, friction_deg, "xplane NULL " + num(geo.L_i))};
+}
+
+std::string log_path(const std::string& dir, const char* name) {
+  return dir.empty() ? std::string() : (std::filesystem::path(dir) / name).string();
+}
+
+}  // namespace
+
+void run_steps(LammpsSession& lmp, long long steps, bool& needs_setup) {
+  if (steps <= 0) return;
+  lmp.command("run " + std::to_string(steps) + (needs_setup ? " post no" : " pre no post no"));
+  needs_setup = false;
+}
+
+PreparedColumn prepare_column(const CaseSpec& spec, MPI_Comm comm, const std::string& log_dir) {
+  const auto t0 = Clock::now();
+  const CaseGeometry geo = case_geometry(spec);
+  const DemParameters dem = derive_dem(spec);
+  const Scene sc = make_scene(spec, geo, dem);
+  const double g = spec.dem.gravity;
+  const double chunk_time = 0.05 * geo.tau_c;
+  const double overfill = spec.deposition.overfill_diameters * 2.0 * geo.r_max;
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  PreparedColumn col;
+
+  // 1. Ballistic deposition (geometry, identical on every rank) with overfill, then frictionless
+  //    compaction under gravity: frictionless discs reach the random close packing of a polydisperse
+  //    2D packing (~0.84, the paper's value), which a frictional deposit (~0.80) does not.
+  std::vector<measure::Disc> kept;
+  {
+    // deposit_column trims at its `height`: compaction comes first, so deposit (and trim) at the overfill
+    // top.
+    Rng rng(spec.seed);
+    const auto deposit = deposit_column({geo.L_i, geo.H_i + overfill, 0.0, geo.r_max}, rng,
+                                        [&](Rng& r) { return sample_radius(spec, r); });
+    col.deposited = deposit.discs.size();
+    LammpsSession lmp(comm, log_path(log_dir, "lammps-deposition.log"));
+    lmp.commands(sc.box);
+    lmp.create_discs(deposit.discs, spec.grains.density);
+    lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, 0.0));
+    lmp.commands(wall_commands(spec, geo, dem, sc, 0.0));
+    lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
+    if (spec.deposition.compaction_damping_per_tau_c > 0.0) {
+      const double m_mean = disc_mass(spec.grains.density, geo.mean_radius);
+      lmp.command("fix settle all viscous " +
+                  num(m_mean * spec.deposition.compaction_damping_per_tau_c / geo.tau_c));
+    }
+    bool needs_setup = true;
+    col.compaction = relax(lmp, dem.dt, chunk_time, spec.deposition.relax_ke_threshold,
+                           spec.deposition.relax_hold_tau_c * geo.tau_c,
+                           spec.deposition.relax_max_tau_c * geo.tau_c, g, comm, needs_setup);
+    const GrainState s = lmp.gather();
+    // Trim to the column height (only rank 0 holds the state: broadcast the kept discs).
+    std::vector<double> flat;
+    if (rank == 0)
+      for (std::size_t i = 0; i < s.size(); ++i)
+        if (s.y[i] + s.r[i] <= geo.H_i) flat.insert(flat.end(), {s.x[i], s.y[i], s.r[i]});
+    long n = static_cast<long>(flat.size());
+    MPI_Bcast(&n, 1, MPI_LONG, 0, comm);
+    flat.resize(static_cast<std::size_t>(n));
+    MPI_Bcast(flat.data(), static_cast<int>(n), MPI_DOUBLE, 0, comm);
+    for (long i = 0; i < n; i += 3) kept.push_back({flat[i], flat[i + 1], flat[i + 2]});
+  }
+  if (kept.empty()) throw SimulationError("deposition produced no grains inside the column");
+
+  // 2. The trimmed column with friction, gate closed, relaxed to equilibrium under gravity.
+  col.lmp = std::make_unique<LammpsSession>(comm, log_path(log_dir, "lammps.log"));
+  LammpsSession& lmp = *col.lmp;
+  lmp.commands(sc.box);
+  lmp.create_discs(kept, spec.grains.density);
+  lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
+  lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
+  lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
+  bool needs_setup = true;
+  col.relaxation = relax(lmp, dem.dt, chunk_time, spec.deposition.relax_ke_threshold,
+                         spec.deposition.relax_hold_tau_c * geo.tau_c,
+                         spec.deposition.relax_max_tau_c * geo.tau_c, g, comm, needs_setup);
+  lmp.command("velocity all set 0 0 0");  // the collapse starts from rest
+  col.next_run_needs_setup = true;
+  col.wall_s = seconds_since(t0);
+  return col;
+}
+
+nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
+  const auto t_start = Clock::now();
+  const CaseGeometry geo = case_geometry(spec);
+  const DemParameters dem = derive_dem(spec);
+  const double g = spec.dem.gravity;
+  const std::filesystem::path out(options.out_dir);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(options.comm, &rank);
+  MPI_Comm_size(options.comm, &ranks);
+
+  PreparedColumn column = prepare_column(spec, options.comm, options.out_dir);
+  LammpsSession& lmp = *column.lmp;
+  bool first = column.next_run_needs_setup;
+
+  // Initial state: packing, dimensions, E_0.
+  GrainState s0 = lmp.gather();
+  double packing = 0.0, packing_bulk = 0.0, H_meas = 0.0, L_meas = 0.0, E_0 = 0.0;
+  if (rank == 0) {
+    double area = 0.0, area_bulk = 0.0;
+    // Bulk window: away from the walls and the top by 3 max diameters (counting by centre).
+    const double m = 6.0 * geo.r_max;
+    for (std::size_t i = 0; i < s0.size(); ++i) {
+      const double a = kPi * s0.r[i] * s0.r[i];
+      area += a;
+      if (s0.x[i] > m && s0.x[i] < geo.L_i - m && s0.y[i] > m && s0.y[i] < geo.H_i - m) area_bulk += a;
+      H_meas = std::max(H_meas, s0.y[i] + s0.r[i]);
+      L_meas = std::max(L_meas, s0.x[i] + s0.r[i]);
+    }
+    packing = area / (geo.L_i * geo.H_i);
+    packing_bulk = area_bulk / ((geo.L_i - 2 * m) * (geo.H_i - 2 * m));
+    E_0 = energies(s0, nullptr, g).potential;
+  }
+
+  // 3. Gate removed instantaneously; run to t_end or until settled.
+  lmp.command(std::string("unfix ") + kGateFix);
+  first = true;  // fixes changed: the next run needs LAMMPS's setup
+  if (options.dump) {
+    std::filesystem::create_directories(out / "dump");
+    const long long every = std::max(1LL, std::llround(spec.output.dump_interval_tau_c * geo.tau_c / dem.dt));
+    lmp.command("dump grains all custom " + std::to_string(every) + " " +
+                (out / "dump" / "grains.*.txt").string() + " id x y vx vy omegaz radius");
+  }
+  const long long step0 = lmp.step();
+  // Output times: the regular samples, the profile times and the angle-of-attack time, merged.
+  std::vector<double> times;
+  for (double t = 0.0; t <= spec.t_end_tau_c + 1e-12; t += spec.output.sample_interval_tau_c)
+    times.push_back(t);
+  for (double t : spec.output.profile_times_tau_c)
+    if (t <= spec.t_end_tau_c) times.push_back(t);
+  if (spec.measure.aoa_time_tau_c <= spec.t_end_tau_c) times.push_back(spec.measure.aoa_time_tau_c);
+  if (times.back() < spec.t_end_tau_c) times.push_back(spec.t_end_tau_c);
+  std::sort(times.begin(), times.end());
+  times.erase(
+      std::unique(times.begin(), times.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+      times.end());
+
+  std::vector<Snapshot> series;
+  std::vector<Profile> profiles;
+  measure::AngleOfAttack aoa{std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::quiet_NaN(), 0};
+  bool aoa_done = false, aoa_from_final = false;
+  const double profile_dx = spec.output.profile_dx_diameters * geo.mean_diameter;
+  std::string stop_reason = "t_end";
+  double quiet = 0.0, measure_s = 0.0;
+  const auto t_run = Clock::now();
+  GrainState s;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const long long target = step0 + std::llround(times[k] * geo.tau_c / dem.dt);
+    run_steps(lmp, target - lmp.step(), first);
+    const auto t_meas = Clock::now();
+    s = lmp.gather();
+    bool stop = false;
+    if (rank == 0) {
+      if (s.size() != s0.size())
+        throw SimulationError("grains left the simulation box at t = " + std::to_string(times[k]) + " tau_c");
+      Snapshot snap = measure_snapshot(s, spec, times[k]);
+      for (double tp : spec.output.profile_times_tau_c)
+        if (std::abs(tp - times[k]) < 1e-9) profiles.push_back(surface(s, snap.main, profile_dx, tp, false));
+      if (!aoa_done && std::abs(times[k] - spec.measure.aoa_time_tau_c) < 1e-9) {
+        const Profile p = surface(s, snap.main, profile_dx, times[k], false);
+        aoa = measure::angle_of_attack(p.x, p.h, snap.front.front_x,
+                                       spec.measure.aoa_skip_diameters * geo.mean_diameter,
+                                       spec.measure.aoa_window_diameters * geo.mean_diameter);
+        aoa_done = true;
+      }
+      const double ke_main = snap.main_mass.translational + snap.main_mass.rotational;
+      if (times[k] >= spec.stop.settle_after_tau_c && k > 0) {
+        const double dt_sample = (times[k] - times[k - 1]);
+        quiet = ke_main < spec.stop.settle_ke_threshold * E_0 ? quiet + dt_sample : 0.0;
+      }
+      stop = spec.stop.settle_ke_threshold > 0.0 && quiet >= spec.stop.settle_hold_tau_c - 1e-9;
+      series.push_back(std::move(snap));
+      if (options.progress) {
+        std::fprintf(stderr, "\rrunout: t = %6.2f / %.2f tau_c, front %.4f m ", times[k], spec.t_end_tau_c,
+                     series.back().front.front_x);
+        std::fflush(stderr);
+      }
+    }
+    measure_s += seconds_since(t_meas);
+    if (bcast_flag(stop, options.comm)) {
+      stop_reason = "settled";
+      break;
+    }
+  }
+  if (options.progress && rank == 0) std::fprintf(stderr, "\n");
+  const double run_wall_s = seconds_since(t_run);
+  const long long dem_steps = lmp.step() - step0;
+  if (rank != 0) return json();
+
+  // A settled run is final: profiles and the angle of attack asked for later are its last state.
+  const Snapshot& last = series.back();
+  for (double tp : spec.output.profile_times_tau_c)
+    if (tp > last.t_tau_c + 1e-9 && tp <= spec.t_end_tau_c)
+      profiles.push_back(surface(s, last.main, profile_dx, tp, true));
+  if (!aoa_done) {
+    const Profile p = surface(s, last.main, profile_dx, last.t_tau_c, true);
+    aoa = measure::angle_of_attack(p.x, p.h, last.front.front_x,
+                                   spec.measure.aoa_skip_diameters * geo.mean_diameter,
+                                   spec.measure.aoa_window_diameters * geo.mean_diameter);
+    aoa_from_final = true;
+  }
+
+  // Kinetic energy: peak and area under KE/E_0 against t/tau_c (trapezoids; zero after a settled stop).
+  double ke_peak = 0.0, t_peak = 0.0, ke_area = 0.0;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const double ke = (series[k].all.translational + series[k].all.rotational) / E_0;
+    if (ke > ke_peak) ke_peak = ke, t_peak = series[k].t_tau_c;
+    if (k > 0) {
+      const double ke_prev = (series[k - 1].all.translational + series[k - 1].all.rotational) / E_0;
+      ke_area += 0.5 * (ke + ke_prev) * (series[k].t_tau_c - series[k - 1].t_tau_c);
+    }
+  }
+
+  const double L_f = last.front.front_x, H_f = last.front.height;
+  const double total_wall_s = seconds_since(t_start);
+  const double atom_steps = static_cast<double>(dem_steps) * static_cast<double>(s0.size());
+  json metrics = json::object();
+  auto put = [&](const std::string& name, const json& value, const std::string& unit,
+                 const std::string& what) {
+    metrics[name] = {{"value", value}, {"unit", unit}, {"description", what}};
+  };
+  put("n_discs", s0.size(), "1", "grains in the column");
+  put("n_deposited", column.deposited, "1", "grains deposited before compaction and trimming");
+  put("packing_fraction", packing, "1",
+      "disc area / (L_i H_i) after relaxation (the bounding box, as the authors)");
+  put("packing_fraction_bulk", packing_bulk, "1",
+      "disc area fraction away from walls and top (3 d_max margins)");
+  put("L_i", geo.L_i, "m", "initial column length (gate position), sqrt(V / a)");
+  put("H_i", geo.H_i, "m", "initial column height, a L_i");
+  put("L_i_measured", L_meas, "m", "furthest grain edge of the relaxed column");
+  put("H_i_measured", H_meas, "m", "highest grain top of the relaxed column");
+  put("tau_c", geo.tau_c, "s", "sqrt(H_i / g)");
+  put("E_0", E_0, "J/m", "initial potential energy sum m g y (dry weight), per metre of depth");
+  put("L_f", L_f, "m",
+      "final front: furthest edge of a grain with >= front_min_contacts contacts to the main mass");
+  put("H_f", H_f, "m", "final height: highest top of such a grain");
+  put("runout_norm", (L_f - geo.L_i) / geo.L_i, "1", "(L_f - L_i) / L_i");
+  put("height_norm", H_f / geo.H_i, "1", "H_f / H_i");
+  put("ke_peak_norm", ke_peak, "1", "peak of (translational + rotational KE) / E_0");
+  put("t_ke_peak_tau_c", t_peak, "tau_c", "time of the KE peak");
+  put("ke_total_norm", ke_area, "tau_c",
+      "area under KE / E_0 against t / tau_c (KE = 0 after a settled stop)");
+  put("aoa_min_deg", aoa.min_deg, "deg", "angle of attack at aoa_time_tau_c, minimum (docs/METRICS.md)");
+  put("aoa_max_deg", aoa.max_deg, "deg", "angle of attack at aoa_time_tau_c, maximum");
+  put("aoa_samples", aoa.samples, "1", "profile samples in the angle-of-attack window");
+  put("aoa_from_final_state", aoa_from_final, "bool", "true when the run settled before aoa_time_tau_c");
+  put("t_end_tau_c_reached", last.t_tau_c, "tau_c", "last simulated time after gate removal");
+  put("stop_reason", stop_reason, "", "\"t_end\" or \"settled\"");
+  put("wall_time_s", total_wall_s, "s", "wall time of the whole run, deposition included");
+  put("wall_time_preparation_s", column.wall_s, "s", "deposition, compaction and relaxation");
+  put("wall_time_collapse_s", run_wall_s, "s", "collapse phase (DEM and measurements)");
+  put("wall_time_measure_s", measure_s, "s", "measurements and gathers during the collapse");
+  put("dem_steps", dem_steps, "1", "DEM steps after gate removal");
+  put("dem_steps_preparation", column.compaction.steps + column.relaxation.steps, "1",
+      "DEM steps of compaction + relaxation");
+  put("preparation_converged", column.compaction.converged && column.relaxation.converged, "bool",
+      "compaction and relaxation both reached the KE threshold before their time limit");
+  put("dem_dt", dem.dt, "s", "DEM time step");
+  put("contact_time_min", dem.contact_time_min, "s", "contact time of the smallest pair");
+  put("atom_steps_per_s", atom_steps / std::max(1e-9, run_wall_s - measure_s), "1/s",
+      "DEM throughput of the collapse phase, measurements excluded");
+  put("mpi_ranks", ranks, "1", "MPI ranks of the LAMMPS run");
+
+  // Series and profiles.
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "t_tau_c,t_s,front_m,runout_norm,height_m,height_norm,ke_translational_J,ke_rotational_J,ke_norm,"
+         "ke_main_norm,n_main,n_front\n";
+  for (const auto& sn : series) {
+    csv << sn.t_tau_c << ',' << sn.t_tau_c * geo.tau_c << ',' << sn.front.front_x << ','
+        << (sn.front.front_x - geo.L_i) / geo.L_i << ',' << sn.front.height << ','
+        << sn.front.height / geo.H_i << ',' << sn.all.translational << ',' << sn.all.rotational << ','
+        << (sn.all.translational + sn.all.rotational) / E_0 << ','
+        << (sn.main_mass.translational + sn.main_mass.rotational) / E_0 << ',' << sn.n_main << ','
+        << sn.front.count << '\n';
+  }
+  std::ostringstream prof;
+  prof.precision(8);
+  prof << "t_tau_c,from_final_state,x_m,h_m\n";
+  for (const auto& p : profiles)
+    for (std::size_t k = 0; k < p.x.size(); ++k)
+      prof << p.t_tau_c << ',' << (p.from_final_state ? 1 : 0) << ',' << p.x[k] << ',' << p.h[k] << '\n';
+  write_file(out / "series.csv", csv.str());
+  write_file(out / "profiles.csv", prof.str());
+  write_file(out / "metrics.json", metrics.dump(2) + "\n");
+  return metrics;
+}
+
+}  // namespace runout

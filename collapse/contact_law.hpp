@@ -1,0 +1,40 @@
+// Linear spring-dashpot contact law with the same restitution for every pair of sizes.
+//
+// For a linear spring kn and a dashpot eta on a pair of effective mass m_eff, the damping ratio is
+// zeta = eta / (2 sqrt(m_eff kn)) and the restitution e = exp(-pi zeta / sqrt(1 - zeta^2)), so
+// zeta(e) = -ln e / sqrt(pi^2 + ln^2 e). A single LAMMPS gamma_n (eta = m_eff gamma_n) gives a zeta that
+// varies as sqrt(m_eff) across a polydisperse sample, hence a spread of e. LAMMPS's `damping tsuji`
+// sets eta = alpha(e') sqrt(m_eff kn), so zeta = alpha(e') / 2 for every pair: we choose the input e' for
+// which alpha(e') = 2 zeta(e). alpha is Tsuji et al.'s (1992) polynomial as coded in LAMMPS
+// pair_granular.cpp (fitted for Hertz contacts, which is why e' != e for a Hooke spring).
+#pragma once
+
+#include <string>
+
+namespace runout {
+
+/// Damping ratio of a linear spring-dashpot with restitution e (0 < e <= 1).
+double zeta_from_restitution(double e);
+
+/// Restitution of a linear spring-dashpot with damping ratio zeta (0 <= zeta < 1).
+double restitution_from_zeta(double zeta);
+
+/// LAMMPS's Tsuji polynomial alpha(e) (pair_granular.cpp, 29Sep2021).
+double tsuji_alpha(double e_input);
+
+/// The `damping tsuji` input e' that gives restitution `e` with a Hooke spring for every pair.
+/// Throws InputError naming `field` when e is below the smallest restitution this form can give
+/// (alpha(0) = 1.2728, zeta = 0.636, e ~ 0.075).
+double tsuji_input_for_restitution(double e, const std::string& field);
+
+/// Contact time of a linear spring-dashpot: pi / (omega_0 sqrt(1 - zeta^2)), omega_0 = sqrt(kn / m_eff).
+double contact_time(double kn, double m_eff, double e);
+
+/// Disc mass per metre of depth: rho pi r^2 [kg/m].
+double disc_mass(double density, double radius);
+
+/// The authors' DEM step, dt = pi r_min sqrt(pi rho / kn) / 100 (cb-geo/2d-lbm-dem), as a fraction of the
+/// contact time of two smallest discs: 0.01 sqrt(2) sqrt(1 - zeta^2), independent of size and stiffness.
+double authors_dt_factor(double e);
+
+}  // namespace runout

@@ -1,0 +1,38 @@
+// The LAMMPS commands of the granular model: box, contact law, walls, integration. One place, used by the
+// collapse and by the contact tests, so the tests exercise exactly what the simulation runs.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "collapse/case_spec.hpp"
+
+namespace runout {
+
+/// DEM quantities derived from a case.
+struct DemParameters {
+  double zeta;              // damping ratio of every grain-grain pair (from contact.restitution)
+  double tsuji_grains;      // `damping tsuji` input giving contact.restitution for every pair
+  double tsuji_walls;       // the same for walls.restitution
+  double contact_time_min;  // contact time of two smallest discs [s]
+  double dt;                // DEM time step = dt_factor * contact_time_min [s]
+  double skin;              // neighbour skin [m]
+};
+DemParameters derive_dem(const CaseSpec& spec);
+
+/// `pair_style granular` + `pair_coeff` for grain-grain contacts. `friction_deg` overrides the case's
+/// friction (the deposition runs frictionless); rolling resistance is off when friction is zero.
+std::vector<std::string> pair_commands(const ContactParams& c, double tsuji_input, double friction_deg);
+
+/// `fix ID all wall/gran granular ...` with the wall contact law and a wall specification such as
+/// "yplane 0 NULL". `contacts` stores per-atom wall forces (for force balances).
+std::string wall_fix_command(const std::string& id, const ContactParams& c, double tsuji_input,
+                             double friction_deg, const std::string& wall);
+
+/// Units, 2D, atom style, box [xlo, xhi] x [ylo, yhi], neighbour list, time integration of discs.
+std::vector<std::string> box_commands(double xlo, double xhi, double ylo, double yhi, double skin, double dt);
+
+/// Formats a double for a LAMMPS command with full precision.
+std::string num(double v);
+
+}  // namespace runout

@@ -1,0 +1,69 @@
+// Geometric measurements on a 2D disc packing, as the paper measures a collapse.
+// Pure functions on positions and radii: no LAMMPS, no I/O, so every construction is unit-tested on
+// hand-built configurations (tests/collapse/test_measure.cpp).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+namespace runout::measure {
+
+/// One disc: centre (x, y) and radius r, SI units [m]. The base is the line y = 0.
+struct Disc {
+  double x;
+  double y;
+  double r;
+};
+
+/// Undirected contact graph in compressed-row form: the contacts of disc i are
+/// neighbours[offsets[i] .. offsets[i+1]). Two discs are in contact when they overlap:
+/// |c_i - c_j| < r_i + r_j (strictly; touching without overlap carries no force in a linear spring law).
+struct ContactGraph {
+  std::vector<std::size_t> offsets;  // size n + 1
+  std::vector<int> neighbours;       // size 2 * number of contacts
+  std::size_t degree(std::size_t i) const { return offsets[i + 1] - offsets[i]; }
+  std::size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+};
+
+/// Builds the contact graph with a uniform cell list (cell size = 2 max radius): O(n).
+ContactGraph build_contacts(const std::vector<Disc>& discs);
+
+/// Membership mask of the largest contact-connected cluster (the paper's "main mass").
+/// Ties between equally large clusters go to the one holding the lowest disc index (deterministic).
+std::vector<bool> main_cluster(const ContactGraph& graph);
+
+/// Discs that count for the front and height: members of the main mass with at least `min_contacts`
+/// contacts to other members of the main mass (the paper: "furthest grain with at least three contacts to
+/// the main mass", so that a runaway grain, or one resting loosely on the surface, does not count).
+std::vector<bool> qualifying_discs(const ContactGraph& graph, const std::vector<bool>& main_mask,
+                                   int min_contacts);
+
+/// Front and height of the mass formed by `mask`.
+struct Extent {
+  double front_x = 0.0;   // max over masked discs of x + r [m]; 0 when the mask is empty
+  int front_index = -1;   // the disc that defines it; -1 when the mask is empty
+  double height = 0.0;    // max over masked discs of y + r [m]
+  std::size_t count = 0;  // number of masked discs
+};
+Extent extent(const std::vector<Disc>& discs, const std::vector<bool>& mask);
+
+/// Upper envelope of the masked discs, h(x) = max_i (y_i + sqrt(r_i^2 - (x - x_i)^2)) over the discs that
+/// cover x, sampled at x_k = x0 + (k + 0.5) dx for k = 0..n-1. Where no masked disc covers x_k, h = 0 (bare
+/// base). Exact for each sample point (not binned by centre).
+std::vector<double> surface_profile(const std::vector<Disc>& discs, const std::vector<bool>& mask, double x0,
+                                    double dx, std::size_t n);
+
+/// Angle of attack of the flow front (Table 1 of the paper gives min and max at 3 tau_c but no construction;
+/// this one is ours, see docs/METRICS.md). With the front tip at (front_x, 0) on the base, for every sample
+/// of the surface profile at a distance s behind the front with skip <= s <= window (both in metres, the
+/// defaults being 3 and 15 mean grain diameters), the chord angle theta(s) = atan(h(front_x - s) / s).
+/// min_deg and max_deg range over those samples. A wedge of slope alpha gives alpha for every s.
+struct AngleOfAttack {
+  double min_deg = 0.0;
+  double max_deg = 0.0;
+  std::size_t samples = 0;  // 0 when no profile sample lies in the window (then min/max are NaN)
+};
+AngleOfAttack angle_of_attack(const std::vector<double>& profile_x, const std::vector<double>& profile_h,
+                              double front_x, double skip, double window);
+
+}  // namespace runout::measure

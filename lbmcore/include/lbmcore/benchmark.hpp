@@ -1,0 +1,48 @@
+// Library-level benchmarks (the CLI `runout bench lbm` wraps these): lattice updates per second of the solver
+// and a STREAM-like memory bandwidth, so that a roofline fraction can be reported in the same run.
+#pragma once
+
+#include <cstddef>
+
+#include "lbmcore/config.hpp"
+
+namespace runout::lbm {
+
+struct BenchmarkConfig {
+  int nx = 2048;
+  int ny = 2048;
+  long steps = 50;
+  long warmup_steps = 2;
+  Operator op = Operator::kTrt;
+  bool les = false;
+  double tau = 0.6;
+};
+
+struct BenchmarkResult {
+  double mlups = 0.0;    ///< million lattice updates per second (fluid cells x steps / time)
+  double seconds = 0.0;  ///< timed part only
+  long updates = 0;
+  int threads = 1;
+  /// Bytes read + written per update by the kernel as counted for the roofline (9 loads + 9 stores of
+  /// doubles = 144 B). The two-grid pull additionally causes a write-allocate read of the destination line
+  /// (216 B actually moved) unless the stores bypass the cache.
+  double bytes_per_update = 144.0;
+  double bytes_per_update_with_write_allocate = 216.0;
+};
+
+/// Runs a doubly periodic nx x ny shear flow for warmup + steps steps with the chosen operator.
+BenchmarkResult benchmark_lbm(const BenchmarkConfig& config);
+
+struct BandwidthResult {
+  double gbs = 0.0;             ///< best of the repetitions, bytes read + written per second / 1e9
+  std::size_t array_bytes = 0;  ///< size of each of the two arrays
+  std::size_t llc_bytes = 0;    ///< last-level cache size reported by the OS (0 if unknown)
+  int threads = 1;
+};
+
+/// STREAM-like copy b[i] = a[i] over two arrays of array_bytes each (0: 4 x the last-level cache, at least
+/// 256 MiB, at most 1/8 of physical memory), counting 16 bytes per element (read + write; the write-allocate
+/// read is not counted, as in STREAM). OpenMP threads as set by the caller (OMP_NUM_THREADS).
+BandwidthResult measure_bandwidth(std::size_t array_bytes = 0, int repetitions = 5);
+
+}  // namespace runout::lbm

@@ -1,0 +1,654 @@
+#include "lbmcore/solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "lbmcore/errors.hpp"
+
+namespace runout::lbm {
+
+using namespace d2q9;
+
+std::string to_string(Operator op) {
+  switch (op) {
+    case Operator::kBgk:
+      return "bgk";
+    case Operator::kTrt:
+      return "trt";
+    case Operator::kMrt:
+      return "mrt";
+  }
+  return "unknown";
+}
+
+Operator operator_from_string(const std::string& name) {
+  if (name == "bgk") return Operator::kBgk;
+  if (name == "trt") return Operator::kTrt;
+  if (name == "mrt") return Operator::kMrt;
+  throw ParameterError("unknown collision operator '" + name + "' (expected bgk, trt or mrt)");
+}
+
+namespace {
+
+const char* side_name(Side s) {
+  constexpr const char* kNames[] = {"left", "right", "bottom", "top"};
+  return kNames[static_cast<int>(s)];
+}
+
+bool is_zou_he(BoundaryType t) { return t == BoundaryType::kVelocity || t == BoundaryType::kPressure; }
+
+}  // namespace
+
+Solver::Solver(SolverConfig config) : cfg_(std::move(config)) {
+  std::ostringstream err;
+  if (cfg_.nx < 2 || cfg_.ny < 2) {
+    err << "grid " << cfg_.nx << " x " << cfg_.ny << " is too small (need nx, ny >= 2)";
+    throw ParameterError(err.str());
+  }
+  const double tm = cfg_.collision.tau - 0.5;
+  if (!(tm >= cfg_.min_tau_minus_half)) {
+    err << "tau = " << cfg_.collision.tau << ": tau - 1/2 = " << tm << " is below the limit "
+        << cfg_.min_tau_minus_half << " (min_tau_minus_half)";
+    throw ParameterError(err.str());
+  }
+  if (cfg_.collision.op == Operator::kTrt && !(cfg_.collision.trt_magic > 0.0)) {
+    err << "TRT magic parameter " << cfg_.collision.trt_magic << " must be > 0";
+    throw ParameterError(err.str());
+  }
+  for (int a = 0; a < 4; a += 2) {
+    const bool p0 = cfg_.boundary[a].type == BoundaryType::kPeriodic;
+    const bool p1 = cfg_.boundary[a + 1].type == BoundaryType::kPeriodic;
+    if (p0 != p1) {
+      err << "boundary " << side_name(static_cast<Side>(a)) << "/" << side_name(static_cast<Side>(a + 1))
+          << ": periodic must be set on both opposite sides";
+      throw ParameterError(err.str());
+    }
+  }
+  for (int s = 0; s < 4; ++s) {
+    const SideBoundary& b = cfg_.boundary[s];
+    const std::size_t len = s < 2 ? cfg_.ny : cfg_.nx;
+    if ((!b.profile_ux.empty() && b.profile_ux.size() != len) ||
+        (!b.profile_uy.empty() && b.profile_uy.size() != len)) {
+      err << "boundary " << side_name(static_cast<Side>(s)) << ": velocity profile has "
+          << std::max(b.profile_ux.size(), b.profile_uy.size()) << " values, expected " << len;
+      throw ParameterError(err.str());
+    }
+    if (b.type == BoundaryType::kPressure && !(b.rho > 0.0)) {
+      err << "boundary " << side_name(static_cast<Side>(s)) << ": pressure boundary density " << b.rho
+          << " must be > 0";
+      throw ParameterError(err.str());
+    }
+  }
+  if (cfg_.collision.les && !(cfg_.collision.smagorinsky >= 0.0)) {
+    err << "Smagorinsky constant " << cfg_.collision.smagorinsky << " must be >= 0";
+    throw ParameterError(err.str());
+  }
+  n_ = static_cast<std::size_t>(cfg_.nx) * cfg_.ny;
+  f_[0].assign(kQ * n_, 0.0);
+  f_[1].assign(kQ * n_, 0.0);
+  solid_.assign(n_, -1);
+  if (cfg_.per_cell_force) {
+    cell_fx_.assign(n_, 0.0);
+    cell_fy_.assign(n_, 0.0);
+  }
+  init_equilibrium(1.0, 0.0, 0.0);
+}
+
+void Solver::set_solid(int i, int j, int obstacle_id) {
+  if (i < 0 || i >= cfg_.nx || j < 0 || j >= cfg_.ny) {
+    throw ParameterError("set_solid: cell (" + std::to_string(i) + ", " + std::to_string(j) +
+                         ") is outside the " + std::to_string(cfg_.nx) + " x " + std::to_string(cfg_.ny) +
+                         " grid");
+  }
+  const std::size_t idx = index(i, j);
+  const bool was_solid = solid_[idx] >= 0;
+  solid_[idx] = obstacle_id < 0 ? -1 : obstacle_id;
+  if (was_solid && obstacle_id < 0) {
+    for (int q = 0; q < kQ; ++q) f_[cur_][pop(q, idx)] = kW[q];
+  }
+  num_obstacles_ = std::max(num_obstacles_, obstacle_id + 1);
+  dirty_ = true;
+}
+
+void Solver::add_solid_disc(double cx, double cy, double r, int obstacle_id, bool interpolated) {
+  const int j0 = std::max(0, static_cast<int>(std::floor(cy - r)) - 2);
+  const int j1 = std::min(cfg_.ny - 1, static_cast<int>(std::floor(cy + r)) + 2);
+  const int i0 = std::max(0, static_cast<int>(std::floor(cx - r)) - 2);
+  const int i1 = std::min(cfg_.nx - 1, static_cast<int>(std::floor(cx + r)) + 2);
+  const auto inside = [&](double x, double y) { return (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r; };
+  for (int j = j0; j <= j1; ++j) {
+    for (int i = i0; i <= i1; ++i) {
+      if (inside(i + 0.5, j + 0.5)) set_solid(i, j, obstacle_id);
+    }
+  }
+  if (!interpolated) return;
+  // Cut links: fluid node x outside, x + c_p inside; wall at x + q c_p, q the smallest root in (0, 1] of
+  // |x + q c_p - C|^2 = r^2.
+  for (int j = j0; j <= j1; ++j) {
+    for (int i = i0; i <= i1; ++i) {
+      const double x = i + 0.5, y = j + 0.5;
+      if (inside(x, y) || solid_[index(i, j)] >= 0) continue;
+      for (int p = 1; p < kQ; ++p) {
+        const int ni = i + kCx[p], nj = j + kCy[p];
+        if (ni < 0 || ni >= cfg_.nx || nj < 0 || nj >= cfg_.ny || !inside(ni + 0.5, nj + 0.5)) continue;
+        const double dx = x - cx, dy = y - cy;
+        const double a = kCx[p] * kCx[p] + kCy[p] * kCy[p];
+        const double b = 2.0 * (dx * kCx[p] + dy * kCy[p]);
+        const double c = dx * dx + dy * dy - r * r;
+        const double disc = std::max(0.0, b * b - 4.0 * a * c);
+        const double q = std::clamp((-b - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
+        link_q_[index(i, j) * kQ + p] = q;
+      }
+    }
+  }
+}
+
+std::array<double, 2> Solver::obstacle_force(int obstacle_id) const {
+  if (obstacle_id < 0 || 2 * static_cast<std::size_t>(obstacle_id) + 1 >= obstacle_force_.size())
+    return {0.0, 0.0};
+  return {obstacle_force_[2 * obstacle_id], obstacle_force_[2 * obstacle_id + 1]};
+}
+
+void Solver::init_equilibrium(double rho, double ux, double uy) {
+  init_equilibrium([&](int, int) { return CellMoments{rho, ux, uy}; });
+}
+
+void Solver::init_equilibrium(const std::function<CellMoments(int, int)>& field) {
+  for (int j = 0; j < cfg_.ny; ++j) {
+    for (int i = 0; i < cfg_.nx; ++i) {
+      const CellMoments m = field(i, j);
+      const std::size_t idx = index(i, j);
+      for (int q = 0; q < kQ; ++q) f_[cur_][pop(q, idx)] = equilibrium(q, m.rho, m.ux, m.uy);
+    }
+  }
+}
+
+PsmField& Solver::enable_psm(PsmWeighting weighting) {
+  if (!psm_) {
+    psm_ = std::make_unique<PsmField>(cfg_.nx, cfg_.ny, cfg_.boundary[0].type == BoundaryType::kPeriodic,
+                                      cfg_.boundary[2].type == BoundaryType::kPeriodic, weighting);
+  }
+  psm_->set_weighting(weighting);
+  return *psm_;
+}
+
+PsmField& Solver::psm() {
+  if (!psm_) throw ParameterError("PSM is not enabled (call Solver::enable_psm first)");
+  return *psm_;
+}
+
+const PsmField& Solver::psm() const {
+  if (!psm_) throw ParameterError("PSM is not enabled (call Solver::enable_psm first)");
+  return *psm_;
+}
+
+// Bulk cells: fluid, not on a Zou-He node row, all 8 neighbours inside the grid and fluid. They take the
+// branch-free fast path; solid cells are skipped entirely (they cost nothing per step).
+void Solver::classify() {
+  const int nx = cfg_.nx, ny = cfg_.ny;
+  runs_.clear();
+  generic_.clear();
+  const bool zh[4] = {is_zou_he(cfg_.boundary[0].type), is_zou_he(cfg_.boundary[1].type),
+                      is_zou_he(cfg_.boundary[2].type), is_zou_he(cfg_.boundary[3].type)};
+  for (int j = 0; j < ny; ++j) {
+    int run_start = -1;
+    for (int i = 0; i <= nx; ++i) {
+      bool bulk = false;
+      if (i < nx) {
+        const std::size_t idx = index(i, j);
+        if (solid_[idx] < 0) {
+          bulk = i > 0 && i < nx - 1 && j > 0 && j < ny - 1;
+          for (int q = 1; q < kQ && bulk; ++q) bulk = solid_[index(i - kCx[q], j - kCy[q])] < 0;
+          if (bulk &&
+              ((zh[0] && i == 0) || (zh[1] && i == nx - 1) || (zh[2] && j == 0) || (zh[3] && j == ny - 1)))
+            bulk = false;
+          if (!bulk) generic_.push_back(static_cast<int>(idx));
+        }
+      }
+      if (bulk && run_start < 0) run_start = i;
+      if (!bulk && run_start >= 0) {
+        runs_.push_back({j, run_start, i - 1});
+        run_start = -1;
+      }
+    }
+  }
+  obstacle_force_.assign(2 * static_cast<std::size_t>(num_obstacles_), 0.0);
+  dirty_ = false;
+}
+
+Solver::CellCounts Solver::cell_counts() {
+  if (dirty_) classify();
+  CellCounts c;
+  for (const Run& r : runs_) c.bulk += r.i1 - r.i0 + 1;
+  c.generic = static_cast<long>(generic_.size());
+  c.solid = static_cast<long>(n_) - c.bulk - c.generic;
+  return c;
+}
+
+template <class Op, bool kCellForce>
+void Solver::bulk_kernel(const Op& op, const double* __restrict src, double* __restrict dst) const {
+  const int nx = cfg_.nx;
+  const std::size_t n = n_;
+  const double fx0 = cfg_.force_x, fy0 = cfg_.force_y;
+  const double* cfx = cell_fx_.data();
+  const double* cfy = cell_fy_.data();
+  const long nruns = static_cast<long>(runs_.size());
+#pragma omp parallel for schedule(static)
+  for (long r = 0; r < nruns; ++r) {
+    const Run run = runs_[r];
+    const std::size_t row = static_cast<std::size_t>(run.j) * nx;
+// No `omp simd`: it privatises f[] into a lane array that blocks vectorisation (GCC 12); with ivdep the
+// loop vectorises after scalar replacement of f[] (measured 2.6x on TRT).
+#pragma GCC ivdep
+    for (int i = run.i0; i <= run.i1; ++i) {
+      const std::size_t idx = row + i;
+      double f[kQ];
+      // Pull streaming: f_q(x) <- f_q*(x - c_q).
+#pragma GCC unroll 9
+      for (int q = 0; q < kQ; ++q) f[q] = src[q * n + idx - (kCy[q] * nx + kCx[q])];
+      double fx = fx0, fy = fy0;
+      if constexpr (kCellForce) {
+        fx += cfx[idx];
+        fy += cfy[idx];
+      }
+      op(f, fx, fy);
+#pragma GCC unroll 9
+      for (int q = 0; q < kQ; ++q) dst[q * n + idx] = f[q];
+    }
+  }
+}
+
+void Solver::gather(const double* src, int i, int j, double* f, double* obs) const {
+  const int nx = cfg_.nx, ny = cfg_.ny;
+  const std::size_t idx = index(i, j);
+  for (int q = 0; q < kQ; ++q) {
+    int si = i - kCx[q], sj = j - kCy[q], qs = q;
+    // Bounce-back from this cell's own outgoing population (half-way rule, Ladd 1994):
+    // f_q(x) = f*_{-q}(x) + 6 w_q rho_0 c_q . u_wall, with rho_0 = 1.
+    auto bounce = [&](double uwx, double uwy) {
+      return src[pop(kOpp[q], idx)] + 6.0 * kW[q] * (kCx[q] * uwx + kCy[q] * uwy);
+    };
+    bool done = false;
+    if (si < 0 || si >= nx) {
+      const SideBoundary& b = cfg_.boundary[si < 0 ? 0 : 1];
+      switch (b.type) {
+        case BoundaryType::kPeriodic:
+          si = (si + nx) % nx;
+          break;
+        case BoundaryType::kFreeSlip:
+          si = i;  // specular reflection at the face: the mirrored population left this column
+          qs = kReflectX[qs];
+          break;
+        case BoundaryType::kWall:
+          f[q] = bounce(b.ux, b.uy);
+          done = true;
+          break;
+        default:  // Zou-He: placeholder, overwritten by zou_he() for the unknown directions
+          f[q] = bounce(0.0, 0.0);
+          done = true;
+          break;
+      }
+    }
+    if (!done && (sj < 0 || sj >= ny)) {
+      const SideBoundary& b = cfg_.boundary[sj < 0 ? 2 : 3];
+      switch (b.type) {
+        case BoundaryType::kPeriodic:
+          sj = (sj + ny) % ny;
+          break;
+        case BoundaryType::kFreeSlip:
+          sj = j;
+          qs = kReflectY[qs];
+          break;
+        case BoundaryType::kWall:
+          f[q] = bounce(b.ux, b.uy);
+          done = true;
+          break;
+        default:
+          f[q] = bounce(0.0, 0.0);
+          done = true;
+          break;
+      }
+    }
+    if (done) continue;
+    const std::size_t sidx = index(si, sj);
+    const int sid = solid_[sidx];
+    if (sid >= 0) {
+      // Obstacle link: bounce back; the obstacle receives (f*_{-q} + f_q) c_{-q} (momentum exchange).
+      f[q] = bounce(0.0, 0.0);
+      if (!link_q_.empty()) {
+        const auto it = link_q_.find(idx * kQ + kOpp[q]);
+        if (it != link_q_.end()) {
+          // Bouzidi et al. 2001, Eqs. 5-6, for the outgoing direction p = -q whose link is cut at fraction
+          // qw.
+          const double qw = it->second;
+          const int p = kOpp[q];
+          if (qw < 0.5) {
+            // Needs f*_p one node further from the wall, at x + c_q; fall back to plain bounce-back there.
+            const int bi = i + kCx[q], bj = j + kCy[q];
+            if (bi >= 0 && bi < nx && bj >= 0 && bj < ny && solid_[index(bi, bj)] < 0) {
+              f[q] = 2.0 * qw * src[pop(p, idx)] + (1.0 - 2.0 * qw) * src[pop(p, index(bi, bj))];
+            }
+          } else {
+            f[q] = src[pop(p, idx)] / (2.0 * qw) + (2.0 * qw - 1.0) / (2.0 * qw) * src[pop(q, idx)];
+          }
+        }
+      }
+      if (obs) {
+        const double m = src[pop(kOpp[q], idx)] + f[q];
+        obs[2 * sid] -= m * kCx[q];
+        obs[2 * sid + 1] -= m * kCy[q];
+      }
+      continue;
+    }
+    f[q] = src[pop(qs, sidx)];
+  }
+  if (i == 0 && is_zou_he(cfg_.boundary[0].type)) {
+    zou_he(Side::kLeft, i, j, f);
+  } else if (i == nx - 1 && is_zou_he(cfg_.boundary[1].type)) {
+    zou_he(Side::kRight, i, j, f);
+  } else if (j == 0 && is_zou_he(cfg_.boundary[2].type)) {
+    zou_he(Side::kBottom, i, j, f);
+  } else if (j == ny - 1 && is_zou_he(cfg_.boundary[3].type)) {
+    zou_he(Side::kTop, i, j, f);
+  }
+}
+
+// Zou & He 1997 (Phys. Fluids 9, 1591) in the direction-independent form of Hecht & Harting 2010
+// (J. Stat. Mech. P01018, Eqs. 9-12): with inward normal n and tangent t,
+//   rho = (sum_{c.n=0} f + 2 sum_{c.n<0} f) / (1 - u.n)          (velocity given), or
+//   u.n = 1 - (sum_{c.n=0} f + 2 sum_{c.n<0} f) / rho, u.t = 0     (density given);
+//   f_q = f_{-q} + 6 w_q rho c_q.u - (c_q.t) N_t for c_q.n > 0,  N_t = 1/2 sum_{c.n=0} f (c.t) - rho u.t / 3.
+// Force corrections at the boundary node are neglected (O(F) on one node row).
+void Solver::zou_he(Side side, int i, int j, double* f) const {
+  const SideBoundary& b = cfg_.boundary[static_cast<int>(side)];
+  int nxv = 0, nyv = 0;
+  switch (side) {
+    case Side::kLeft:
+      nxv = 1;
+      break;
+    case Side::kRight:
+      nxv = -1;
+      break;
+    case Side::kBottom:
+      nyv = 1;
+      break;
+    case Side::kTop:
+      nyv = -1;
+      break;
+  }
+  const int txv = -nyv, tyv = nxv;
+  double s0 = 0.0, sneg = 0.0, st = 0.0;
+  for (int q = 0; q < kQ; ++q) {
+    const int cn = kCx[q] * nxv + kCy[q] * nyv;
+    if (cn == 0) {
+      s0 += f[q];
+      st += f[q] * (kCx[q] * txv + kCy[q] * tyv);
+    } else if (cn < 0) {
+      sneg += f[q];
+    }
+  }
+  double rho, ux, uy;
+  if (b.type == BoundaryType::kVelocity) {
+    const int k = (side == Side::kLeft || side == Side::kRight) ? j : i;
+    ux = b.profile_ux.empty() ? b.ux : b.profile_ux[k];
+    uy = b.profile_uy.empty() ? b.uy : b.profile_uy[k];
+    rho = (s0 + 2.0 * sneg) / (1.0 - (ux * nxv + uy * nyv));
+  } else {
+    rho = b.rho;
+    const double un = 1.0 - (s0 + 2.0 * sneg) / rho;
+    ux = un * nxv;
+    uy = un * nyv;
+  }
+  const double nt = 0.5 * st - rho * (ux * txv + uy * tyv) / 3.0;
+  for (int q = 0; q < kQ; ++q) {
+    if (kCx[q] * nxv + kCy[q] * nyv <= 0) continue;
+    f[q] = f[kOpp[q]] + 6.0 * kW[q] * rho * (kCx[q] * ux + kCy[q] * uy) - (kCx[q] * txv + kCy[q] * tyv) * nt;
+  }
+}
+
+template <class Op>
+void Solver::generic_kernel(const Op& op, const double* src, double* dst) {
+  const long ng = static_cast<long>(generic_.size());
+  const std::size_t nobs = obstacle_force_.size();
+  std::fill(obstacle_force_.begin(), obstacle_force_.end(), 0.0);
+#pragma omp parallel
+  {
+    std::vector<double> local(nobs, 0.0);
+#pragma omp for schedule(static)
+    for (long k = 0; k < ng; ++k) {
+      const std::size_t idx = static_cast<std::size_t>(generic_[k]);
+      const int i = static_cast<int>(idx % cfg_.nx), j = static_cast<int>(idx / cfg_.nx);
+      double f[kQ];
+      gather(src, i, j, f, nobs ? local.data() : nullptr);
+      op(f, force_x(idx), force_y(idx));
+      for (int q = 0; q < kQ; ++q) dst[pop(q, idx)] = f[q];
+    }
+#pragma omp critical(lbmcore_obstacle_force)
+    for (std::size_t k = 0; k < nobs; ++k) obstacle_force_[k] += local[k];
+  }
+}
+
+// Partially saturated cells (Noble & Torczynski 1998): recompute the covered cells from the same source grid
+// and overwrite what the fluid kernels wrote there. Cost is proportional to the covered cells only.
+template <class Op>
+void Solver::psm_kernel(const Op& op, const double* src, double* dst) {
+  auto& cells = psm_->cells();
+  const long nc = static_cast<long>(cells.size());
+  const double tau = cfg_.collision.tau;
+  const PsmWeighting w = psm_->weighting();
+  // Visit covered cells in memory order: they come grouped by particle, and each gathers 27 cache lines from 9
+  // population arrays; row-major order keeps those lines (and their TLB entries) hot.
+  psm_order_.resize(cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    psm_order_[k] = {static_cast<std::uint64_t>(index(cells[k].i, cells[k].j)), static_cast<std::uint32_t>(k)};
+  }
+  std::sort(psm_order_.begin(), psm_order_.end());
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < nc; ++k) {
+    PsmField::Cell& c = cells[psm_order_[k].second];
+    const std::size_t idx = index(c.i, c.j);
+    if (solid_[idx] >= 0) {
+      c.fx = c.fy = 0.0;
+      continue;
+    }
+    double f[kQ], fluid[kQ];
+    gather(src, c.i, c.j, f, nullptr);
+    const double fx = force_x(idx), fy = force_y(idx);
+    const double b = psm_weight(w, c.eps, tau);
+    for (int q = 0; q < kQ; ++q) fluid[q] = f[q];
+    if (b < 1.0) op(fluid, fx, fy);  // fully solid cells (B = 1) need no fluid collision
+    const CellMoments m = cell_moments(f, fx, fy);
+    // Solid velocity of the cell: eps-weighted over its (at most two) owners.
+    double usx = 0.0, usy = 0.0, esum = 0.0;
+    for (const PsmField::Owner& o : c.owner) {
+      if (o.particle < 0) continue;
+      usx += o.eps * o.usx;
+      usy += o.eps * o.usy;
+      esum += o.eps;
+    }
+    if (esum > 0.0) {
+      usx /= esum;
+      usy /= esum;
+    }
+    double px = 0.0, py = 0.0;
+    double out[kQ];
+    double feq_s[kQ], feq_f[kQ];
+    equilibrium(m.rho, usx, usy, feq_s);
+    equilibrium(m.rho, m.ux, m.uy, feq_f);
+    for (int q = 0; q < kQ; ++q) {
+      const int o = kOpp[q];
+      // NT 1998: Omega^s_q = f_{-q} - f_q + f^eq_q(rho, u_s) - f^eq_{-q}(rho, u).
+      const double omega_s = f[o] - f[q] + feq_s[q] - feq_f[o];
+      out[q] = f[q] + (1.0 - b) * (fluid[q] - f[q]) + b * omega_s;
+      px += b * omega_s * kCx[q];
+      py += b * omega_s * kCy[q];
+    }
+    for (int q = 0; q < kQ; ++q) dst[pop(q, idx)] = out[q];
+    c.fx = -px;  // momentum the solid term gave the fluid, with opposite sign
+    c.fy = -py;
+  }
+  psm_->accumulate_loads();
+}
+
+template <class Op>
+void Solver::step_with(const Op& op) {
+  const double* src = f_[cur_].data();
+  double* dst = f_[1 - cur_].data();
+  if (cell_fx_.empty()) {
+    bulk_kernel<Op, false>(op, src, dst);
+  } else {
+    bulk_kernel<Op, true>(op, src, dst);
+  }
+  generic_kernel(op, src, dst);
+  if (psm_ && !psm_->cells().empty()) psm_kernel(op, src, dst);
+}
+
+void Solver::step() {
+  if (dirty_) classify();
+  const CollisionConfig& c = cfg_.collision;
+  const double cs = c.smagorinsky;
+  switch (c.op) {
+    case Operator::kBgk:
+      if (c.les) {
+        step_with(BgkCollision<true>{c.tau, cs});
+      } else {
+        step_with(BgkCollision<false>{c.tau, cs});
+      }
+      break;
+    case Operator::kTrt:
+      if (c.les) {
+        step_with(TrtCollision<true>{c.tau, c.trt_magic, cs});
+      } else {
+        step_with(TrtCollision<false>{c.tau, c.trt_magic, cs});
+      }
+      break;
+    case Operator::kMrt:
+      if (c.les) {
+        step_with(MrtCollision<true>{c.tau, c.mrt, cs});
+      } else {
+        step_with(MrtCollision<false>{c.tau, c.mrt, cs});
+      }
+      break;
+  }
+  cur_ = 1 - cur_;
+  ++step_;
+  if (cfg_.check_interval > 0 && step_ % cfg_.check_interval == 0) check_stability();
+}
+
+void Solver::run(long steps) {
+  for (long s = 0; s < steps; ++s) step();
+}
+
+CellMoments Solver::moments(int i, int j) const {
+  const std::size_t idx = index(i, j);
+  double f[kQ];
+  for (int q = 0; q < kQ; ++q) f[q] = f_[cur_][pop(q, idx)];
+  // The stored populations are post-collision: the collision added F to j, so the velocity of the step,
+  // (j_pre + F/2)/rho (Guo et al. 2002), is (j_post - F/2)/rho.
+  return cell_moments(f, -force_x(idx), -force_y(idx));
+}
+
+void Solver::check_stability() const {
+  const double limit = cfg_.max_lattice_velocity;
+  for (int j = 0; j < cfg_.ny; ++j) {
+    for (int i = 0; i < cfg_.nx; ++i) {
+      if (solid_[index(i, j)] >= 0) continue;
+      const CellMoments m = moments(i, j);
+      const double u = std::sqrt(m.ux * m.ux + m.uy * m.uy);
+      std::ostringstream msg;
+      if (!std::isfinite(m.rho) || !(m.rho > 0.0)) {
+        msg << "lbmcore: instability at step " << step_ << ", cell (" << i << ", " << j
+            << "): density = " << m.rho;
+        throw InstabilityError(msg.str(), step_, i, j, m.rho);
+      }
+      if (!std::isfinite(u) || u > limit) {
+        msg << "lbmcore: instability at step " << step_ << ", cell (" << i << ", " << j
+            << "): lattice velocity |u| = " << u << " exceeds the limit " << limit
+            << " (max_lattice_velocity)";
+        throw InstabilityError(msg.str(), step_, i, j, u);
+      }
+    }
+  }
+}
+
+void Solver::fields(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
+  rho.assign(n_, 1.0);
+  ux.assign(n_, 0.0);
+  uy.assign(n_, 0.0);
+  for (int j = 0; j < cfg_.ny; ++j) {
+    for (int i = 0; i < cfg_.nx; ++i) {
+      const std::size_t idx = index(i, j);
+      if (solid_[idx] >= 0) continue;
+      const CellMoments m = moments(i, j);
+      rho[idx] = m.rho;
+      ux[idx] = m.ux;
+      uy[idx] = m.uy;
+    }
+  }
+}
+
+std::vector<double> Solver::vorticity(const std::vector<double>& ux, const std::vector<double>& uy) const {
+  const int nx = cfg_.nx, ny = cfg_.ny;
+  const bool px = cfg_.boundary[0].type == BoundaryType::kPeriodic;
+  const bool py = cfg_.boundary[2].type == BoundaryType::kPeriodic;
+  std::vector<double> w(n_, 0.0);
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      int il = i - 1, ir = i + 1, jd = j - 1, ju = j + 1;
+      double hx = 2.0, hy = 2.0;
+      if (px) {
+        il = (il + nx) % nx;
+        ir = ir % nx;
+      } else {
+        if (il < 0) il = i, hx = 1.0;
+        if (ir >= nx) ir = i, hx = 1.0;
+      }
+      if (py) {
+        jd = (jd + ny) % ny;
+        ju = ju % ny;
+      } else {
+        if (jd < 0) jd = j, hy = 1.0;
+        if (ju >= ny) ju = j, hy = 1.0;
+      }
+      w[index(i, j)] =
+          (uy[index(ir, j)] - uy[index(il, j)]) / hx - (ux[index(i, ju)] - ux[index(i, jd)]) / hy;
+    }
+  }
+  return w;
+}
+
+double Solver::max_velocity() const {
+  double umax = 0.0;
+  for (int j = 0; j < cfg_.ny; ++j) {
+    for (int i = 0; i < cfg_.nx; ++i) {
+      if (solid_[index(i, j)] >= 0) continue;
+      const CellMoments m = moments(i, j);
+      umax = std::max(umax, std::sqrt(m.ux * m.ux + m.uy * m.uy));
+    }
+  }
+  return umax;
+}
+
+double Solver::total_mass() const {
+  double mass = 0.0;
+  for (std::size_t idx = 0; idx < n_; ++idx) {
+    if (solid_[idx] >= 0) continue;
+    for (int q = 0; q < kQ; ++q) mass += f_[cur_][pop(q, idx)];
+  }
+  return mass;
+}
+
+std::array<double, 2> Solver::total_momentum() const {
+  double jx = 0.0, jy = 0.0;
+  for (std::size_t idx = 0; idx < n_; ++idx) {
+    if (solid_[idx] >= 0) continue;
+    for (int q = 0; q < kQ; ++q) {
+      jx += kCx[q] * f_[cur_][pop(q, idx)];
+      jy += kCy[q] * f_[cur_][pop(q, idx)];
+    }
+  }
+  return {jx, jy};
+}
+
+}  // namespace runout::lbm

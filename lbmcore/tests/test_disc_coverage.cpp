@@ -1,0 +1,70 @@
+// Exact circle-rectangle overlap and the solid fraction of a disc on the grid (label quick).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lbmcore/disc_coverage.hpp"
+
+namespace lbm = runout::lbm;
+
+TEST(CircleRectangleArea, HandComputedCases) {
+  const double r = 1.3;
+  const double pi = M_PI;
+  // Rectangle containing the disc: the full disc.
+  EXPECT_NEAR(lbm::circle_rectangle_area(0, 0, r, -2, -2, 2, 2), pi * r * r, 1e-14);
+  // Quadrant and half disc.
+  EXPECT_NEAR(lbm::circle_rectangle_area(0, 0, r, 0, 0, 5, 5), pi * r * r / 4, 1e-14);
+  EXPECT_NEAR(lbm::circle_rectangle_area(0, 0, r, -5, 0, 5, 5), pi * r * r / 2, 1e-14);
+  // Circular segment x >= a: r^2 acos(a/r) - a sqrt(r^2 - a^2).
+  const double a = 0.4;
+  EXPECT_NEAR(lbm::circle_rectangle_area(0, 0, r, a, -5, 5, 5),
+              r * r * std::acos(a / r) - a * std::sqrt(r * r - a * a), 1e-14);
+  // Square well inside the disc.
+  EXPECT_NEAR(lbm::circle_rectangle_area(10, 20, 2.0, 9.5, 19.5, 10.5, 20.5), 1.0, 1e-15);
+  // Disjoint, and touching only at a point.
+  EXPECT_EQ(lbm::circle_rectangle_area(0, 0, 1, 2, 2, 3, 3), 0.0);
+  EXPECT_NEAR(lbm::circle_rectangle_area(0, 0, 1, 1, -1, 2, 1), 0.0, 1e-15);
+  // Unit cell [0,1]^2 with a unit circle at the origin: quarter disc pi/4.
+  EXPECT_NEAR(lbm::circle_rectangle_area(0, 0, 1, 0, 0, 1, 1), pi / 4, 1e-15);
+  // Corner cut: circle radius 1 at origin, cell [0.5,1.5]x[0.5,1.5]:
+  // integral_{0.5}^{sqrt(0.75)} (sqrt(1-x^2) - 0.5) dx, written with the primitive.
+  const auto prim = [](double x) { return 0.5 * (x * std::sqrt(1 - x * x) + std::asin(x)); };
+  const double xb = std::sqrt(0.75);
+  EXPECT_NEAR(lbm::circle_rectangle_area(0, 0, 1, 0.5, 0.5, 1.5, 1.5),
+              prim(xb) - prim(0.5) - 0.5 * (xb - 0.5), 1e-15);
+  // A horizontal strip -0.1 <= y <= 0.2 through the centre: 2 int sqrt(r^2 - y^2) dy over the strip.
+  const auto prim_r = [r](double y) {
+    return 0.5 * (y * std::sqrt(r * r - y * y) + r * r * std::asin(y / r));
+  };
+  EXPECT_NEAR(lbm::circle_rectangle_area(0, 0, r, -5, -0.1, 5, 0.2), 2 * (prim_r(0.2) - prim_r(-0.1)), 1e-14);
+}
+
+TEST(DiscCoverage, SumOverCellsIsDiscArea) {
+  for (const double r : {0.3, 0.8, 2.5, 4.0 * 0.8, 7.3}) {
+    const auto cells = lbm::disc_coverage(20.37, 15.81, r, 64, 64);
+    double sum = 0;
+    for (const auto& c : cells) {
+      EXPECT_GT(c.fraction, 0.0);
+      EXPECT_LE(c.fraction, 1.0);
+      sum += c.fraction;
+    }
+    EXPECT_NEAR(sum / (M_PI * r * r), 1.0, 1e-12) << "r = " << r;  // required: < 1e-3
+  }
+}
+
+TEST(DiscCoverage, PeriodicWrapKeepsArea) {
+  const double r = 3.2;
+  double sum = 0;
+  for (const auto& c : lbm::disc_coverage(0.7, 31.1, r, 32, 32, true, true)) {
+    EXPECT_GE(c.i, 0);
+    EXPECT_LT(c.i, 32);
+    EXPECT_GE(c.j, 0);
+    EXPECT_LT(c.j, 32);
+    sum += c.fraction;
+  }
+  EXPECT_NEAR(sum, M_PI * r * r, 1e-11);
+  // Without periodicity the parts outside the grid are dropped.
+  double clipped = 0;
+  for (const auto& c : lbm::disc_coverage(0.0, 10.0, r, 32, 32)) clipped += c.fraction;
+  EXPECT_NEAR(clipped, 0.5 * M_PI * r * r, 1e-11);
+}

@@ -1,0 +1,113 @@
+// Solver configuration checks, boundaries, cell classification, instability detection (label quick).
+#include <gtest/gtest.h>
+
+#include "lbmcore/errors.hpp"
+#include "test_helpers.hpp"
+
+using namespace lbmtest;
+
+TEST(SolverConfig, RejectsBadParametersWithNamedValues) {
+  auto c = periodic_box(16, 16, lbm::Operator::kBgk, 0.50001);
+  try {
+    lbm::Solver s(c);
+    FAIL();
+  } catch (const lbm::ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("tau = 0.50001"), std::string::npos) << e.what();
+  }
+  c = periodic_box(16, 16, lbm::Operator::kBgk, 0.8);
+  c.boundary[0].type = lbm::BoundaryType::kWall;  // left wall with periodic right
+  EXPECT_THROW(lbm::Solver{c}, lbm::ParameterError);
+  c = channel(16, 8, lbm::Operator::kTrt, 0.8);
+  c.boundary[0].type = lbm::BoundaryType::kVelocity;
+  c.boundary[1].type = lbm::BoundaryType::kPressure;
+  c.boundary[0].profile_ux.assign(7, 0.01);  // needs ny = 8 values
+  EXPECT_THROW(lbm::Solver{c}, lbm::ParameterError);
+  EXPECT_THROW(lbm::operator_from_string("lbgk"), lbm::ParameterError);
+  EXPECT_EQ(lbm::operator_from_string("mrt"), lbm::Operator::kMrt);
+}
+
+TEST(Solver, UniformFlowInPeriodicBoxIsSteady) {
+  for (auto op : {lbm::Operator::kBgk, lbm::Operator::kTrt, lbm::Operator::kMrt}) {
+    lbm::Solver s(periodic_box(12, 10, op, 0.6));
+    s.init_equilibrium(1.0, 0.05, -0.02);
+    s.run(50);
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 12; ++i) {
+        const auto m = s.moments(i, j);
+        EXPECT_NEAR(m.ux, 0.05, 1e-14);
+        EXPECT_NEAR(m.uy, -0.02, 1e-14);
+        EXPECT_NEAR(m.rho, 1.0, 1e-14);
+      }
+  }
+}
+
+TEST(Solver, FreeSlipChannelAcceleratesAsPlugFlow) {
+  // With free-slip walls a body force accelerates the fluid uniformly: u = F t / rho, no shear anywhere.
+  auto c = periodic_box(8, 12, lbm::Operator::kTrt, 0.7);
+  c.boundary[2].type = lbm::BoundaryType::kFreeSlip;
+  c.boundary[3].type = lbm::BoundaryType::kFreeSlip;
+  c.force_x = 1e-5;
+  lbm::Solver s(c);
+  s.run(100);
+  for (int j = 0; j < 12; ++j) {
+    const auto m = s.moments(3, j);
+    // After 100 collisions j = 100 F; the velocity of the last step is (j - F/2) / rho = 99.5 F.
+    EXPECT_NEAR(m.ux, 99.5e-5, 1e-14) << "j = " << j;
+    EXPECT_NEAR(m.uy, 0.0, 1e-14);
+  }
+}
+
+TEST(Solver, ClassifiesBulkGenericAndSolidCells) {
+  auto c = channel(20, 10, lbm::Operator::kTrt, 0.7);
+  lbm::Solver s(c);
+  auto n = s.cell_counts();
+  // Periodic x: columns 0 and 19 plus rows 0 and 9 are generic.
+  EXPECT_EQ(n.bulk, 18 * 8);
+  EXPECT_EQ(n.generic, 200 - 18 * 8);
+  EXPECT_EQ(n.solid, 0);
+  s.set_solid(10, 5, 0);
+  n = s.cell_counts();
+  EXPECT_EQ(n.solid, 1);
+  EXPECT_EQ(n.generic, 200 - 18 * 8 + 8);  // its 8 neighbours leave the fast path
+}
+
+TEST(Solver, InstabilityStopsTheRunWithStepCellAndValue) {
+  auto c = periodic_box(16, 16, lbm::Operator::kBgk, 0.8);
+  c.check_interval = 5;
+  c.max_lattice_velocity = 0.3;
+  lbm::Solver s(c);
+  s.init_equilibrium([](int i, int j) { return lbm::CellMoments{1.0, (i == 7 && j == 9) ? 2.0 : 0.0, 0.0}; });
+  try {
+    s.run(20);
+    FAIL() << "expected InstabilityError";
+  } catch (const lbm::InstabilityError& e) {
+    EXPECT_EQ(e.step(), 5);
+    EXPECT_GT(e.value(), 0.3);
+    EXPECT_NE(std::string(e.what()).find("step 5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("max_lattice_velocity"), std::string::npos) << e.what();
+  }
+  // A NaN is reported as such, at its cell.
+  lbm::Solver t(periodic_box(16, 16, lbm::Operator::kTrt, 0.8));
+  t.set_population(0, 4, 3, std::nan(""));
+  try {
+    t.check_stability();
+    FAIL();
+  } catch (const lbm::InstabilityError& e) {
+    EXPECT_EQ(e.i(), 4);
+    EXPECT_EQ(e.j(), 3);
+    EXPECT_NE(std::string(e.what()).find("density = nan"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Solver, ZouHeVelocityInletImposesTheVelocity) {
+  auto c = channel(30, 12, lbm::Operator::kTrt, 0.8);
+  c.boundary[0].type = lbm::BoundaryType::kVelocity;
+  c.boundary[0].ux = 0.02;
+  c.boundary[1].type = lbm::BoundaryType::kPressure;
+  c.boundary[1].rho = 1.0;
+  // Walls are half-way at y = 0 and y = 12: only the wall-adjacent nodes see the wall, keep them fluid.
+  lbm::Solver s(c);
+  s.run(200);
+  for (int j = 1; j < 11; ++j) EXPECT_NEAR(s.moments(0, j).ux, 0.02, 1e-12);
+  EXPECT_NEAR(s.moments(29, 6).rho, 1.0, 1e-12);
+}

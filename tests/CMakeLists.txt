@@ -1,0 +1,23 @@
+# Tests mirror the source tree. Labels: quick (unit, seconds), validation (physics against analytic or
+# published values, minutes), long (whole collapses). `ctest -L quick` is the fast tier.
+include(GoogleTest)
+
+# Plain C++ units of the collapse library: no LAMMPS instance.
+add_executable(test_collapse_units
+  collapse/test_measure.cpp collapse/test_case_spec.cpp collapse/test_contact_law.cpp
+  collapse/test_grain_sizes.cpp collapse/test_deposition.cpp)
+target_link_libraries(test_collapse_units PRIVATE runout_collapse GTest::gtest GTest::gtest_main)
+gtest_discover_tests(test_collapse_units PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
+
+# LAMMPS-backed physics tests (a main that owns MPI).
+add_executable(test_dem_physics lammps/test_main.cpp lammps/test_contacts.cpp lammps/test_column_rest.cpp)
+target_link_libraries(test_dem_physics PRIVATE runout_collapse GTest::gtest)
+gtest_discover_tests(test_dem_physics PROPERTIES LABELS validation DISCOVERY_TIMEOUT 60)
+
+# The CLI as a user meets it: exit codes, messages, outputs.
+add_executable(test_cli cli/test_cli.cpp)
+target_link_libraries(test_cli PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE RUNOUT_EXE="$<TARGET_FILE:runout>")
+add_dependencies(test_cli runout)
+gtest_discover_tests(test_cli TEST_FILTER "*BadInput*:Cli*" PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_cli TEST_FILTER "SmallCollapse*" TEST_SUFFIX "" PROPERTIES LABELS long DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,182 @@
+// The CLI as a researcher meets it: bad input gives exit 2, one message naming the field and the value,
+// and nothing written to --out; a small dry collapse settles with a physical run-out and is reproducible.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int exit_code;
+  std::string output;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(RUNOUT_EXE) + " " + args + " 2>&1";
+  Result r{-1, ""};
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  while (fgets(buf, sizeof buf, pipe)) r.output += buf;
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() /
+            ("runout-test-" + std::to_string(::getpid()) + "-" + std::to_string(counter_++));
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  const fs::path& path() const { return path_; }
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(path_ / name) << text;
+    return path_ / name;
+  }
+
+ private:
+  fs::path path_;
+  static inline int counter_ = 0;
+};
+
+const char* kMinimal =
+    R"({"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "seed": 1, "t_end_tau_c": 10)";
+
+struct BadCase {
+  const char* name;
+  std::string text;
+  std::string must_mention;  // the field (and where useful the value)
+};
+
+class BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInput, ExitTwoOneMessageNothingWritten) {
+  TempDir dir;
+  const auto file = dir.write("case.json", GetParam().text);
+  const fs::path out = dir.path() / "out";
+  const Result r = run("simulate " + file.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(GetParam().must_mention), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;  // one message
+  EXPECT_FALSE(fs::exists(out)) << "bad input must not create --out";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadInput,
+    ::testing::Values(
+        BadCase{"malformed", "{\"volume_cm3\": 10000,", "malformed JSON"},
+        BadCase{"not_an_object", "[1, 2]", "expected a JSON object"},
+        BadCase{"unknown_key", std::string(kMinimal) + ", \"colour\": 1}", "colour"},
+        BadCase{"unknown_nested_key", std::string(kMinimal) + ", \"grains\": {\"radius\": 1}}",
+                "grains.radius"},
+        BadCase{"missing_volume", R"({"aspect_ratio": 0.2, "fluid": "none", "seed": 1, "t_end_tau_c": 10})",
+                "volume_cm3"},
+        BadCase{"missing_seed",
+                R"({"volume_cm3": 1e4, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 10})", "seed"},
+        BadCase{"zero_aspect",
+                R"({"volume_cm3": 1e4, "aspect_ratio": 0, "fluid": "none", "seed": 1, "t_end_tau_c": 10})",
+                "aspect_ratio = 0"},
+        BadCase{"negative_aspect",
+                R"({"volume_cm3": 1e4, "aspect_ratio": -1, "fluid": "none", "seed": 1, "t_end_tau_c": 10})",
+                "aspect_ratio = -1"},
+        BadCase{"negative_radius", std::string(kMinimal) + ", \"grains\": {\"r_min_m\": -0.0005}}",
+                "grains.r_min_m = -0.0005"},
+        BadCase{"inverted_radii",
+                std::string(kMinimal) + ", \"grains\": {\"r_min_m\": 0.001, \"r_max_m\": 0.0005}}",
+                "grains.r_max_m = 0.0005"},
+        BadCase{"string_number",
+                R"({"volume_cm3": "ten", "aspect_ratio": 0.2, "fluid": "none", "seed": 1, "t_end_tau_c": 1})",
+                "volume_cm3 = \"ten\""},
+        BadCase{"bad_fluid",
+                R"({"volume_cm3": 1e4, "aspect_ratio": 0.2, "fluid": "oil", "seed": 1, "t_end_tau_c": 1})",
+                "fluid = \"oil\""},
+        BadCase{"water_not_available",
+                R"({"volume_cm3": 1e4, "aspect_ratio": 0.2, "fluid": "water", "seed": 1, "t_end_tau_c": 1})",
+                "fluid = \"water\""},
+        BadCase{"restitution_too_low", std::string(kMinimal) + ", \"contact\": {\"restitution\": 0.01}}",
+                "contact.restitution = 0.01"},
+        BadCase{"fractional_seed",
+                R"({"volume_cm3": 1e4, "aspect_ratio": 0.2, "fluid": "none", "seed": 1.5, "t_end_tau_c": 1})",
+                "seed = 1.5"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(BadInputFile, MissingCaseFile) {
+  TempDir dir;
+  const Result r =
+      run("simulate " + (dir.path() / "nope.json").string() + " --out " + (dir.path() / "o").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("cannot be opened"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "o"));
+}
+
+TEST(BadInputFile, OutIsARegularFile) {
+  TempDir dir;
+  const auto file = dir.write("case.json", std::string(kMinimal) + "}");
+  const auto blocker = dir.write("blocker", "x");
+  const Result r = run("simulate " + file.string() + " --out " + blocker.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
+}
+
+TEST(Cli, UsageErrorsExitTwoAndHelpExitsZero) {
+  EXPECT_EQ(run("").exit_code, 2);
+  EXPECT_EQ(run("frobnicate").exit_code, 2);
+  EXPECT_EQ(run("simulate").exit_code, 2);
+  EXPECT_EQ(run("--help").exit_code, 0);
+  EXPECT_EQ(run("simulate --help").exit_code, 0);
+}
+
+TEST(Cli, ResolvePrintsEveryDefault) {
+  TempDir dir;
+  const auto file = dir.write("case.json", std::string(kMinimal) + "}");
+  const Result r = run("resolve " + file.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json j = json::parse(r.output);
+  EXPECT_DOUBLE_EQ(j["grains"]["density_kg_m3"].get<double>(), 2650.0);
+  EXPECT_DOUBLE_EQ(j["contact"]["kn_N_m"].get<double>(), 1.6e6);
+}
+
+json metrics_of(const fs::path& dir) {
+  json m = json::parse(std::ifstream(dir / "metrics.json"));
+  for (const char* k : {"wall_time_s", "wall_time_preparation_s", "wall_time_collapse_s",
+                        "wall_time_measure_s", "atom_steps_per_s"})
+    m.erase(k);
+  return m;
+}
+
+// A few hundred discs (the 10,000 cm^3 column at grain scale 4): the collapse settles or reaches t_end with a
+// run-out between 0 and 1 L_i (dry scaling law at a = 0.2: 0.24-0.33 at paper scale; coarse grains differ),
+// writes every output, and the same case and seed give identical metrics.
+TEST(SmallCollapse, SettlesWithPhysicalRunoutAndIsReproducible) {
+  TempDir dir;
+  const auto file =
+      dir.write("case.json", R"({"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "seed": 5,
+    "t_end_tau_c": 12, "grains": {"scale": 4.0}})");
+  const Result a = run("simulate " + file.string() + " --out " + (dir.path() / "a").string() + " --quiet");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  for (const char* f : {"metrics.json", "series.csv", "profiles.csv", "case.json", "provenance.json"})
+    EXPECT_TRUE(fs::exists(dir.path() / "a" / f)) << f;
+  const json m = metrics_of(dir.path() / "a");
+  const double runout = m["runout_norm"]["value"];
+  EXPECT_GT(runout, 0.0);
+  EXPECT_LT(runout, 1.0);
+  EXPECT_GT(m["n_discs"]["value"].get<int>(), 200);
+  EXPECT_LT(m["n_discs"]["value"].get<int>(), 600);
+  EXPECT_EQ(m["stop_reason"]["value"], "settled") << m.dump(1);
+  const Result b = run("simulate " + file.string() + " --out " + (dir.path() / "b").string() + " --quiet");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_EQ(metrics_of(dir.path() / "b"), m);
+}
+
+}  // namespace

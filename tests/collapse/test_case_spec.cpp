@@ -1,0 +1,129 @@
+// The case model: required fields, defaults with their sources, unknown keys, limits, derived values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "collapse/case_spec.hpp"
+#include "collapse/contact_law.hpp"
+#include "collapse/errors.hpp"
+
+namespace runout {
+namespace {
+
+using nlohmann::json;
+
+json minimal() {
+  return {{"volume_cm3", 10000}, {"aspect_ratio", 0.2}, {"fluid", "none"}, {"seed", 3}, {"t_end_tau_c", 10}};
+}
+
+/// Expects an InputError whose field is `field`; returns its message.
+std::string error_field(const json& input, const std::string& field) {
+  try {
+    resolve_case_json(input);
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), field) << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for " << input.dump();
+  return "";
+}
+
+TEST(CaseSpec, MinimalCaseGetsThePapersDefaults) {
+  const CaseSpec s = resolve_case(minimal());
+  EXPECT_DOUBLE_EQ(s.grains.r_min, 0.5e-3);
+  EXPECT_DOUBLE_EQ(s.grains.r_max, 0.9e-3);
+  EXPECT_DOUBLE_EQ(s.grains.density, 2650.0);
+  EXPECT_DOUBLE_EQ(s.contact.kn, 1.6e6);
+  EXPECT_DOUBLE_EQ(s.contact.friction_deg, 28.0);
+  EXPECT_DOUBLE_EQ(s.contact.restitution, 0.26);
+  EXPECT_EQ(s.measure.front_min_contacts, 3);
+  EXPECT_EQ(s.grains.distribution, RadiusDistribution::beta);
+  EXPECT_DOUBLE_EQ(s.grains.beta_a, 4.0);
+}
+
+// The paper's column table (shared/notes/paper.md): L_i, H_i and tau_c of the six volumes at a = 0.2.
+TEST(CaseSpec, GeometryOfThePapersColumns) {
+  const double expected[6][3] = {{223.6, 44.7, 0.0675}, {316.2, 63.2, 0.0803},  {387.3, 77.5, 0.0889},
+                                 {447.2, 89.4, 0.0955}, {500.0, 100.0, 0.1010}, {547.7, 109.5, 0.1057}};
+  for (int k = 0; k < 6; ++k) {
+    json in = minimal();
+    in["volume_cm3"] = 10000 * (k + 1);
+    const CaseGeometry g = case_geometry(resolve_case(in));
+    EXPECT_NEAR(g.L_i * 1e3, expected[k][0], 0.06);
+    EXPECT_NEAR(g.H_i * 1e3, expected[k][1], 0.06);
+    EXPECT_NEAR(g.tau_c, expected[k][2], 0.00006);
+  }
+}
+
+TEST(CaseSpec, ResolvedCaseIsCompleteAndAFixedPoint) {
+  const json r = resolve_case_json(minimal());
+  EXPECT_TRUE(r.contains("grains") && r["grains"].contains("scale"));
+  EXPECT_EQ(resolve_case_json(r), r);  // resolving the resolved case changes nothing: it reproduces the run
+}
+
+TEST(CaseSpec, DerivedTimeStepFactorIsTheAuthorsRule) {
+  const CaseSpec s = resolve_case(minimal());
+  EXPECT_NEAR(s.dem.dt_factor, 0.0130, 5e-5);
+  EXPECT_DOUBLE_EQ(s.dem.dt_factor, authors_dt_factor(0.26));
+  json in = minimal();
+  in["dem"] = {{"dt_factor", 0.02}};
+  EXPECT_DOUBLE_EQ(resolve_case(in).dem.dt_factor, 0.02);
+}
+
+TEST(CaseSpec, MissingRequiredField) {
+  for (const char* key : {"volume_cm3", "aspect_ratio", "fluid", "seed", "t_end_tau_c"}) {
+    json in = minimal();
+    in.erase(key);
+    EXPECT_NE(error_field(in, key).find("required"), std::string::npos);
+  }
+}
+
+TEST(CaseSpec, UnknownKeysAreErrorsWithTheirPath) {
+  json in = minimal();
+  in["volume"] = 3;
+  error_field(in, "volume");
+  in = minimal();
+  in["grains"] = {{"r_minimum_m", 1e-3}};
+  error_field(in, "grains.r_minimum_m");
+  in = minimal();
+  in["grains"] = 5;
+  error_field(in, "grains");
+}
+
+TEST(CaseSpec, ValuesOutOfRangeNameFieldAndValue) {
+  struct Bad {
+    json patch;
+    std::string field;
+  };
+  const std::vector<Bad> cases = {
+      {{{"aspect_ratio", 0}}, "aspect_ratio"},
+      {{{"aspect_ratio", -0.2}}, "aspect_ratio"},
+      {{{"volume_cm3", -10}}, "volume_cm3"},
+      {{{"volume_cm3", "big"}}, "volume_cm3"},
+      {{{"fluid", "oil"}}, "fluid"},
+      {{{"seed", 1.5}}, "seed"},
+      {{{"seed", -1}}, "seed"},
+      {{{"t_end_tau_c", 0}}, "t_end_tau_c"},
+      {{{"grains", {{"r_min_m", -5e-4}}}}, "grains.r_min_m"},
+      {{{"grains", {{"r_min_m", 1e-3}, {"r_max_m", 0.5e-3}}}}, "grains.r_max_m"},
+      {{{"contact", {{"restitution", 1.5}}}}, "contact.restitution"},
+      {{{"contact", {{"friction_deg", 90}}}}, "contact.friction_deg"},
+      {{{"output", {{"profile_times_tau_c", {1, -2}}}}}, "output.profile_times_tau_c[1]"},
+  };
+  for (const auto& c : cases) {
+    json in = minimal();
+    in.merge_patch(c.patch);
+    const std::string msg = error_field(in, c.field);
+    EXPECT_NE(msg.find(c.field), std::string::npos) << msg;
+  }
+}
+
+TEST(CaseSpec, ParameterDocListsEveryGroup) {
+  const std::string doc = case_parameter_doc();
+  for (const char* p : {"`volume_cm3`", "`grains.scale`", "`contact.kn_N_m`", "`walls.friction_deg`",
+                        "`dem.dt_factor`", "`stop.settle_ke_threshold`", "`measure.aoa_window_diameters`"})
+    EXPECT_NE(doc.find(p), std::string::npos) << p;
+}
+
+}  // namespace
+}  // namespace runout

@@ -1,0 +1,141 @@
+// Binary collisions through the exact LAMMPS commands the collapse uses (collapse/dem_setup.cpp):
+// the restitution must be the paper's 0.26 for every pair of sizes and for disc-wall contacts, and the
+// contact time must match the linear spring-dashpot's analytic value (validation.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "atom.h"
+#include "collapse/case_spec.hpp"
+#include "collapse/contact_law.hpp"
+#include "collapse/dem_setup.hpp"
+#include "collapse/grain_sizes.hpp"
+#include "collapse/lammps_session.hpp"
+#include "lammps.h"
+
+namespace runout {
+namespace {
+
+CaseSpec paper_case() {
+  return resolve_case(
+      {{"volume_cm3", 10000}, {"aspect_ratio", 0.2}, {"fluid", "none"}, {"seed", 7}, {"t_end_tau_c", 1}});
+}
+
+struct Collision {
+  double restitution;   // -v_n(after) / v_n(before)
+  double contact_time;  // time with overlap [s]
+};
+
+/// Head-on collision of two discs (no gravity, no friction effect: central impact) at relative speed v.
+Collision collide_pair(const CaseSpec& spec, double r1, double r2, double v, double dt) {
+  const DemParameters dem = derive_dem(spec);
+  LammpsSession lmp(MPI_COMM_WORLD, "");
+  const double gap = 0.2 * std::min(r1, r2);
+  lmp.commands(box_commands(-0.02, 0.02, -0.02, 0.02, dem.skin, dt));
+  lmp.create_discs({{-r1 - gap / 2, 0.0, r1}, {r2 + gap / 2, 0.0, r2}}, spec.grains.density);
+  lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
+  lmp.command("velocity all set 0 0 0");
+  auto* atom = lmp.lammps()->atom;
+  for (int i = 0; i < atom->nlocal; ++i) atom->v[i][0] = atom->tag[i] == 1 ? v / 2 : -v / 2;
+  lmp.command("run 0");
+  Collision c{0.0, 0.0};
+  long steps_in_contact = 0;
+  bool first = true;
+  for (int k = 0; k < 200000; ++k) {
+    lmp.command(first ? "run 1 post no" : "run 1 pre no post no");
+    first = false;
+    const GrainState s = lmp.gather();
+    const double dist = s.x[1] - s.x[0];
+    const bool overlap = dist < s.r[0] + s.r[1];
+    if (overlap) ++steps_in_contact;
+    if (!overlap && steps_in_contact > 0) {
+      c.restitution = (s.vx[1] - s.vx[0]) / v;
+      break;
+    }
+  }
+  c.contact_time = steps_in_contact * dt;
+  return c;
+}
+
+/// A disc thrown at the base wall (wall contact law of the case).
+Collision collide_wall(const CaseSpec& spec, double r, double v, double dt) {
+  const DemParameters dem = derive_dem(spec);
+  LammpsSession lmp(MPI_COMM_WORLD, "");
+  lmp.commands(box_commands(-0.02, 0.02, -0.02, 0.02, dem.skin, dt));
+  lmp.create_discs({{0.0, r * 1.2, r}}, spec.grains.density);
+  lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
+  lmp.command(
+      wall_fix_command("base", spec.walls, dem.tsuji_walls, spec.walls.friction_deg, "yplane 0 NULL"));
+  lmp.command("velocity all set 0 " + num(-v) + " 0");
+  Collision c{0.0, 0.0};
+  long steps_in_contact = 0;
+  bool first = true;
+  for (int k = 0; k < 200000; ++k) {
+    lmp.command(first ? "run 1 post no" : "run 1 pre no post no");
+    first = false;
+    const GrainState s = lmp.gather();
+    const bool overlap = s.y[0] < s.r[0];
+    if (overlap) ++steps_in_contact;
+    if (!overlap && steps_in_contact > 0) {
+      c.restitution = s.vy[0] / v;
+      break;
+    }
+  }
+  c.contact_time = steps_in_contact * dt;
+  return c;
+}
+
+// Random pairs drawn from the case's own size distribution: e = 0.26 +/- 0.01 for every pair, and the
+// contact time within 2% (+ one step of time resolution) of pi / (omega_0 sqrt(1 - zeta^2)).
+TEST(BinaryCollision, RestitutionAndContactTimeForRandomPairs) {
+  const CaseSpec spec = paper_case();
+  Rng rng(2024);
+  for (int trial = 0; trial < 8; ++trial) {
+    const double r1 = sample_radius(spec, rng), r2 = sample_radius(spec, rng);
+    const double m1 = disc_mass(spec.grains.density, r1), m2 = disc_mass(spec.grains.density, r2);
+    const double m_eff = m1 * m2 / (m1 + m2);
+    const double tc = contact_time(spec.contact.kn, m_eff, spec.contact.restitution);
+    const double dt = tc / 400.0;  // resolve the contact finely: this tests the law, not the integrator
+    const Collision c = collide_pair(spec, r1, r2, 0.1, dt);
+    EXPECT_NEAR(c.restitution, 0.26, 0.01) << "r1 = " << r1 << " r2 = " << r2;
+    EXPECT_NEAR(c.contact_time, tc, 0.02 * tc + dt) << "r1 = " << r1 << " r2 = " << r2;
+  }
+}
+
+// The extremes of the distribution too: r_min/r_min, r_max/r_max, r_min/r_max.
+TEST(BinaryCollision, RestitutionAtSizeExtremes) {
+  const CaseSpec spec = paper_case();
+  const double a = spec.grains.r_min, b = spec.grains.r_max;
+  for (auto [r1, r2] : {std::pair{a, a}, std::pair{b, b}, std::pair{a, b}}) {
+    const double m_eff =
+        1.0 / (1.0 / disc_mass(spec.grains.density, r1) + 1.0 / disc_mass(spec.grains.density, r2));
+    const double tc = contact_time(spec.contact.kn, m_eff, spec.contact.restitution);
+    EXPECT_NEAR(collide_pair(spec, r1, r2, 0.2, tc / 400.0).restitution, 0.26, 0.01) << r1 << " " << r2;
+  }
+}
+
+// Disc-wall: m_eff = m; same restitution for small and large discs.
+TEST(WallCollision, RestitutionAndContactTime) {
+  const CaseSpec spec = paper_case();
+  for (double r : {spec.grains.r_min, 0.7e-3, spec.grains.r_max}) {
+    const double m = disc_mass(spec.grains.density, r);
+    const double tc = contact_time(spec.walls.kn, m, spec.walls.restitution);
+    const double dt = tc / 400.0;
+    const Collision c = collide_wall(spec, r, 0.1, dt);
+    EXPECT_NEAR(c.restitution, 0.26, 0.01) << "r = " << r;
+    EXPECT_NEAR(c.contact_time, tc, 0.02 * tc + dt) << "r = " << r;
+  }
+}
+
+// At the simulation's own time step (dt_factor of the contact time) the restitution still holds.
+TEST(BinaryCollision, RestitutionAtTheSimulationTimeStep) {
+  const CaseSpec spec = paper_case();
+  const DemParameters dem = derive_dem(spec);
+  const Collision c = collide_pair(spec, spec.grains.r_min, spec.grains.r_min, 0.1, dem.dt);
+  EXPECT_NEAR(c.restitution, 0.26, 0.01);
+  EXPECT_NEAR(c.contact_time, dem.contact_time_min, 0.02 * dem.contact_time_min + dem.dt);
+}
+
+}  // namespace
+}  // namespace runout
