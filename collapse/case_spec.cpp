@@ -369,6 +369,18 @@ const std::vector<Param>& parameter_table() {
        "[ours]",
        "viscous damping rate (fix viscous, mean disc mass) during the frictionless compaction only: it "
        "removes sloshing of frictionless grains; the collapse itself never sees it"},
+      {"deposition.compaction_time_tau_c",
+       Kind::number,
+       1.0,
+       0,
+       1000,
+       false,
+       false,
+       {},
+       "tau_c",
+       "[ours]",
+       "duration of the frictionless, damped compaction of the deposit (frictionless packings creep "
+       "toward random close packing without a sharp end, so it runs a fixed time)"},
       {"deposition.relax_ke_threshold",
        Kind::number,
        1e-7,
@@ -379,7 +391,7 @@ const std::vector<Param>& parameter_table() {
        {},
        "E_0",
        "[ours]",
-       "relaxation under gravity ends when KE / E_0 stays below this"},
+       "relaxation with friction (gate closed) ends when KE / E_0 stays below this"},
       {"deposition.relax_hold_tau_c",
        Kind::number,
        0.2,
@@ -740,8 +752,9 @@ CaseSpec resolve_case(const nlohmann::json& input) {
   s.walls = contact_from(r["walls"]);
   s.dem = {r["dem"]["dt_factor"], r["dem"]["skin_radii"], r["dem"]["gravity_m_s2"]};
   const json& d = r["deposition"];
-  s.deposition = {d["overfill_diameters"], d["compaction_damping_per_tau_c"], d["relax_ke_threshold"],
-                  d["relax_hold_tau_c"], d["relax_max_tau_c"]};
+  s.deposition = {d["overfill_diameters"],    d["compaction_damping_per_tau_c"],
+                  d["compaction_time_tau_c"], d["relax_ke_threshold"],
+                  d["relax_hold_tau_c"],      d["relax_max_tau_c"]};
   s.domain = {r["domain"]["length_factor"], r["domain"]["height_factor"]};
   const json& o = r["output"];
   s.output = {o["sample_interval_tau_c"], o["profile_times_tau_c"].get<std::vector<double>>(),

@@ -54,6 +54,7 @@ struct CaseSpec {
   struct Deposition {
     double overfill_diameters;            // deposit this far above H_i before trimming, in max diameters
     double compaction_damping_per_tau_c;  // viscous damping rate of the frictionless compaction
+    double compaction_time_tau_c;         // its duration
     double relax_ke_threshold;            // relaxation ends when KE / E_0 stays below this...
     double relax_hold_tau_c;              // ...for this long
     double relax_max_tau_c;               // and in any case after this long

@@ -213,9 +213,12 @@ PreparedColumn prepare_column(const CaseSpec& spec, MPI_Comm comm, const std::st
                   num(m_mean * spec.deposition.compaction_damping_per_tau_c / geo.tau_c));
     }
     bool needs_setup = true;
-    col.compaction = relax(lmp, dem.dt, chunk_time, spec.deposition.relax_ke_threshold,
-                           spec.deposition.relax_hold_tau_c * geo.tau_c,
-                           spec.deposition.relax_max_tau_c * geo.tau_c, g, comm, needs_setup);
+    const long long compaction_steps =
+        std::llround(spec.deposition.compaction_time_tau_c * geo.tau_c / dem.dt);
+    run_steps(lmp, compaction_steps, needs_setup);
+    col.compaction.steps = compaction_steps;
+    col.compaction.time_s = compaction_steps * dem.dt;
+    col.compaction.converged = true;  // fixed duration by design
     const GrainState s = lmp.gather();
     // Trim to the column height (only rank 0 holds the state: broadcast the kept discs).
     std::vector<double> flat;
@@ -423,8 +426,9 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   put("dem_steps", dem_steps, "1", "DEM steps after gate removal");
   put("dem_steps_preparation", column.compaction.steps + column.relaxation.steps, "1",
       "DEM steps of compaction + relaxation");
-  put("preparation_converged", column.compaction.converged && column.relaxation.converged, "bool",
-      "compaction and relaxation both reached the KE threshold before their time limit");
+  put("preparation_converged", column.relaxation.converged, "bool",
+      "the relaxation with friction reached its KE threshold before its time limit");
+  put("relaxation_ke_norm", column.relaxation.final_ke_ratio, "1", "KE / E_pot at the end of the relaxation");
   put("dem_dt", dem.dt, "s", "DEM time step");
   put("contact_time_min", dem.contact_time_min, "s", "contact time of the smallest pair");
   put("atom_steps_per_s", atom_steps / std::max(1e-9, run_wall_s - measure_s), "1/s",

@@ -226,7 +226,7 @@ Solver::CellCounts Solver::cell_counts() {
   return c;
 }
 
-template <class Op, bool kCellForce>
+template <class Op, bool kCellForce, bool kForce>
 void Solver::bulk_kernel(const Op& op, const double* __restrict src, double* __restrict dst) const {
   const int nx = cfg_.nx;
   const std::size_t n = n_;
@@ -252,7 +252,7 @@ void Solver::bulk_kernel(const Op& op, const double* __restrict src, double* __r
         fx += cfx[idx];
         fy += cfy[idx];
       }
-      op(f, fx, fy);
+      op.template collide<kForce>(f, fx, fy);
 #pragma GCC unroll 9
       for (int q = 0; q < kQ; ++q) dst[q * n + idx] = f[q];
     }
@@ -437,11 +437,12 @@ void Solver::psm_kernel(const Op& op, const double* src, double* dst) {
   const long nc = static_cast<long>(cells.size());
   const double tau = cfg_.collision.tau;
   const PsmWeighting w = psm_->weighting();
-  // Visit covered cells in memory order: they come grouped by particle, and each gathers 27 cache lines from 9
-  // population arrays; row-major order keeps those lines (and their TLB entries) hot.
+  // Visit covered cells in memory order: they come grouped by particle, and each gathers 27 cache lines from
+  // 9 population arrays; row-major order keeps those lines (and their TLB entries) hot.
   psm_order_.resize(cells.size());
   for (std::size_t k = 0; k < cells.size(); ++k) {
-    psm_order_[k] = {static_cast<std::uint64_t>(index(cells[k].i, cells[k].j)), static_cast<std::uint32_t>(k)};
+    psm_order_[k] = {static_cast<std::uint64_t>(index(cells[k].i, cells[k].j)),
+                     static_cast<std::uint32_t>(k)};
   }
   std::sort(psm_order_.begin(), psm_order_.end());
 #pragma omp parallel for schedule(static)
@@ -495,10 +496,12 @@ template <class Op>
 void Solver::step_with(const Op& op) {
   const double* src = f_[cur_].data();
   double* dst = f_[1 - cur_].data();
-  if (cell_fx_.empty()) {
-    bulk_kernel<Op, false>(op, src, dst);
+  if (!cell_fx_.empty()) {
+    bulk_kernel<Op, true, true>(op, src, dst);
+  } else if (cfg_.force_x != 0.0 || cfg_.force_y != 0.0) {
+    bulk_kernel<Op, false, true>(op, src, dst);
   } else {
-    bulk_kernel<Op, true>(op, src, dst);
+    bulk_kernel<Op, false, false>(op, src, dst);  // no force anywhere: skip the Guo source
   }
   generic_kernel(op, src, dst);
   if (psm_ && !psm_->cells().empty()) psm_kernel(op, src, dst);

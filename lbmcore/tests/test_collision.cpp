@@ -106,3 +106,29 @@ TEST(Collision, EquilibriumIsFixedPointWithoutForce) {
   lbm::MrtCollision<true>{0.55, lbm::MrtRates{}, 0.1}(g, 0.0, 0.0);
   for (int q = 0; q < kQ; ++q) EXPECT_NEAR(g[q], f[q], 1e-15);
 }
+
+TEST(Collision, UnforcedPathEqualsForcedPathWithZeroForce) {
+  // The kernels take collide<false> when no force is set anywhere; it must be the same operator. For MRT+LES
+  // this also checks that Pi^neq from the moments equals the velocity-space Pi^neq of smagorinsky_tau.
+  auto check = [](const auto& op) {
+    auto a = random_cell(17), b = a;
+    op.template collide<false>(a.data(), 0.0, 0.0);
+    op.template collide<true>(b.data(), 0.0, 0.0);
+    for (int q = 0; q < kQ; ++q) EXPECT_NEAR(a[q], b[q], 1e-15) << "q = " << q;
+  };
+  check(lbm::BgkCollision<true>{0.51, 0.15});
+  check(lbm::TrtCollision<true>{0.51, 0.25, 0.15});
+  check(lbm::MrtCollision<false>{0.504, lbm::MrtRates{}, 0.15});
+  check(lbm::MrtCollision<true>{0.504, lbm::MrtRates{}, 0.15});
+  // MRT+LES with all rates 1/tau_eff would be BGK+LES: compare the effective tau through the shear moment by
+  // running both with the same non-equilibrium state and a large constant, where LES dominates.
+  auto a = random_cell(19), b = a;
+  const double tau = 0.6, c = 0.3;
+  double feq[kQ];
+  const auto m = lbm::cell_moments(a.data(), 0.0, 0.0);
+  equilibrium(m.rho, m.ux, m.uy, feq);
+  const double t = lbm::smagorinsky_tau(a.data(), feq, m.rho, tau, c);
+  lbm::MrtCollision<true>{tau, lbm::MrtRates{1.0 / t, 1.0 / t, 1.0 / t}, c}(a.data(), 0.0, 0.0);
+  lbm::BgkCollision<false>{t, 0.0}(b.data(), 0.0, 0.0);
+  for (int q = 0; q < kQ; ++q) EXPECT_NEAR(a[q], b[q], 1e-14) << "q = " << q;
+}

@@ -54,11 +54,21 @@ struct BgkCollision {
   double c_smag;
 
   [[gnu::always_inline]] inline void operator()(double* f, double fx, double fy) const {
+    collide<true>(f, fx, fy);
+  }
+
+  template <bool kForce>
+  [[gnu::always_inline]] inline void collide(double* f, double fx, double fy) const {
     using namespace d2q9;
-    const CellMoments m = cell_moments(f, fx, fy);
+    const CellMoments m = kForce ? cell_moments(f, fx, fy) : cell_moments(f, 0.0, 0.0);
     double feq[kQ], s[kQ];
     equilibrium(m.rho, m.ux, m.uy, feq);
-    guo_source(m.ux, m.uy, fx, fy, s);
+    if constexpr (kForce) {
+      guo_source(m.ux, m.uy, fx, fy, s);
+    } else {
+#pragma GCC unroll 9
+      for (int q = 0; q < kQ; ++q) s[q] = 0.0;
+    }
     const double t = kLes ? smagorinsky_tau(f, feq, m.rho, tau, c_smag) : tau;
     const double omega = 1.0 / t;
     const double fs = 1.0 - 0.5 * omega;
@@ -79,11 +89,21 @@ struct TrtCollision {
   double c_smag;
 
   [[gnu::always_inline]] inline void operator()(double* f, double fx, double fy) const {
+    collide<true>(f, fx, fy);
+  }
+
+  template <bool kForce>
+  [[gnu::always_inline]] inline void collide(double* f, double fx, double fy) const {
     using namespace d2q9;
-    const CellMoments m = cell_moments(f, fx, fy);
+    const CellMoments m = kForce ? cell_moments(f, fx, fy) : cell_moments(f, 0.0, 0.0);
     double feq[kQ], s[kQ];
     equilibrium(m.rho, m.ux, m.uy, feq);
-    guo_source(m.ux, m.uy, fx, fy, s);
+    if constexpr (kForce) {
+      guo_source(m.ux, m.uy, fx, fy, s);
+    } else {
+#pragma GCC unroll 9
+      for (int q = 0; q < kQ; ++q) s[q] = 0.0;
+    }
     const double t = kLes ? smagorinsky_tau(f, feq, m.rho, tau, c_smag) : tau;
     const double wp = 1.0 / t;
     const double wm = 1.0 / (magic / (t - 0.5) + 0.5);
@@ -129,42 +149,58 @@ struct MrtCollision {
   double c_smag;
 
   [[gnu::always_inline]] inline void operator()(double* f, double fx, double fy) const {
+    collide<true>(f, fx, fy);
+  }
+
+  /// kForce = false: the cell has no force (fx, fy ignored), which skips the Guo source (the paper's fluid
+  /// carries no body force).
+  template <bool kForce>
+  [[gnu::always_inline]] inline void collide(double* f, double fx, double fy) const {
     using namespace d2q9;
-    const CellMoments cm = cell_moments(f, fx, fy);
-    const double rho = cm.rho, ux = cm.ux, uy = cm.uy;
-    double t = tau;
-    if constexpr (kLes) {
-      double feq[kQ];
-      equilibrium(rho, ux, uy, feq);
-      t = smagorinsky_tau(f, feq, rho, tau, c_smag);
-    }
-    const double s_nu = 1.0 / t;
-    double s[kQ];
-    guo_source(ux, uy, fx, fy, s);
-    double m[9], ms[9];
+    double m[9];
 #pragma GCC unroll 9
     for (int k = 0; k < 9; ++k) {
-      double a = 0.0, b = 0.0;
+      double a = 0.0;
 #pragma GCC unroll 9
-      for (int q = 0; q < kQ; ++q) {
-        a += kMrtM[k][q] * f[q];
-        b += kMrtM[k][q] * s[q];
-      }
+      for (int q = 0; q < kQ; ++q) a += kMrtM[k][q] * f[q];
       m[k] = a;
-      ms[k] = b;
     }
+    const double rho = m[0], inv = 1.0 / rho;
+    const double ux = kForce ? (m[3] + 0.5 * fx) * inv : m[3] * inv;
+    const double uy = kForce ? (m[5] + 0.5 * fy) * inv : m[5] * inv;
     const double usq = ux * ux + uy * uy;
     const double meq[9] = {
         rho,       -2.0 * rho + 3.0 * rho * usq, rho - 3.0 * rho * usq, rho * ux, -rho * ux, rho * uy,
         -rho * uy, rho * (ux * ux - uy * uy),    rho * ux * uy};
+    double t = tau;
+    if constexpr (kLes) {
+      // Pi^neq from the moments (same quantity as smagorinsky_tau computes in velocity space):
+      // trace = (e - e^eq)/3 since sum_q |c_q|^2 f_q = (e + 4 rho)/3; xx - yy = p_xx - p_xx^eq; xy = p_xy -
+      // p_xy^eq.
+      const double tr = (m[1] - meq[1]) / 3.0, d = m[7] - meq[7], xy = m[8] - meq[8];
+      const double pi_norm = std::sqrt(0.5 * (tr * tr + d * d) + 2.0 * xy * xy);
+      t = 0.5 * (tau + std::sqrt(tau * tau + 18.0 * std::sqrt(2.0) * c_smag * c_smag * pi_norm * inv));
+    }
+    const double s_nu = 1.0 / t;
     const double rate[9] = {0.0, rates.s_e, rates.s_eps, 0.0, rates.s_q, 0.0, rates.s_q, s_nu, s_nu};
     double dm[9];
 #pragma GCC unroll 9
-    for (int k = 0; k < 9; ++k) dm[k] = -rate[k] * (m[k] - meq[k]) + (1.0 - 0.5 * rate[k]) * ms[k];
+    for (int k = 0; k < 9; ++k) dm[k] = -rate[k] * (m[k] - meq[k]);
+    if constexpr (kForce) {
+      double s[kQ];
+      guo_source(ux, uy, fx, fy, s);
+#pragma GCC unroll 9
+      for (int k = 0; k < 9; ++k) {
+        double b = 0.0;
+#pragma GCC unroll 9
+        for (int q = 0; q < kQ; ++q) b += kMrtM[k][q] * s[q];
+        dm[k] += (1.0 - 0.5 * rate[k]) * b;
+      }
+    }
     // Conserved moments: rho unchanged (sum of S is 0), j gains exactly F.
     dm[0] = 0.0;
-    dm[3] = fx;
-    dm[5] = fy;
+    dm[3] = kForce ? fx : 0.0;
+    dm[5] = kForce ? fy : 0.0;
 #pragma GCC unroll 9
     for (int q = 0; q < kQ; ++q) {
       double a = 0.0;

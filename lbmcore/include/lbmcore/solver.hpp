@@ -111,7 +111,7 @@ class Solver {
   void classify();
   template <class Op>
   void step_with(const Op& op);
-  template <class Op, bool kCellForce>
+  template <class Op, bool kCellForce, bool kForce>
   void bulk_kernel(const Op& op, const double* src, double* dst) const;
   template <class Op>
   void generic_kernel(const Op& op, const double* src, double* dst);
