@@ -14,6 +14,7 @@
 #include "collapse/collapse_run.hpp"
 #include "collapse/dem_setup.hpp"
 #include "collapse/errors.hpp"
+#include "lbmcore/benchmark.hpp"
 
 #ifndef RUNOUT_VERSION
 #define RUNOUT_VERSION "unknown"
@@ -139,6 +140,68 @@ int simulate(const std::string& case_path, const std::string& out_dir, bool dump
   return kExitOk;
 }
 
+/// STREAM-like copy bandwidth of the whole machine as the ranks see it: every rank copies at once.
+double machine_bandwidth_gbs() {
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double mine = runout::lbm::measure_bandwidth(0, 3).gbs;
+  double total = 0.0;
+  MPI_Allreduce(&mine, &total, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  return total;
+}
+
+/// DEM throughput of the collapse phase of a case: the column is prepared, the gate removed, and
+/// `tau_c` characteristic times are timed. The memory bandwidth measured before and after in the same
+/// process is the machine-noise reference (DEM is not bandwidth bound: compare ratios between runs).
+int bench_dem(const std::string& case_path, double tau_c, bool as_json) {
+  const int rank = rank_of_world();
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  runout::CaseSpec spec{};
+  try {
+    nlohmann::json resolved;
+    spec = load_case(case_path, resolved);
+  } catch (const runout::InputError& e) {
+    if (rank == 0) std::cerr << "runout: error: " << case_path << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const double bw_before = machine_bandwidth_gbs();
+  runout::PreparedColumn column = runout::prepare_column(spec, MPI_COMM_WORLD, "");
+  const runout::CaseGeometry geo = runout::case_geometry(spec);
+  const runout::DemParameters dem = runout::derive_dem(spec);
+  column.lmp->command(std::string("unfix ") + runout::kGateFix);
+  column.next_run_needs_setup = true;
+  const long long steps = std::llround(tau_c * geo.tau_c / dem.dt);
+  const long long natoms = static_cast<long long>(column.lmp->gather().size());
+  long long n = natoms;
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const auto t0 = std::chrono::steady_clock::now();
+  runout::run_steps(*column.lmp, steps, column.next_run_needs_setup);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double bw_after = machine_bandwidth_gbs();
+  if (rank != 0) return kExitOk;
+  const double rate = static_cast<double>(steps) * static_cast<double>(n) / seconds;
+  const nlohmann::json out = {{"case", case_path},
+                              {"discs", n},
+                              {"dem_steps", steps},
+                              {"tau_c_timed", tau_c},
+                              {"mpi_ranks", ranks},
+                              {"seconds", seconds},
+                              {"atom_steps_per_s", rate},
+                              {"bandwidth_gbs_before", bw_before},
+                              {"bandwidth_gbs_after", bw_after},
+                              {"atom_steps_per_s_per_gbs", rate / (0.5 * (bw_before + bw_after))}};
+  if (as_json) {
+    std::cout << out.dump() << "\n";
+  } else {
+    std::cout << "bench dem: " << n << " discs, " << steps << " steps (" << tau_c << " tau_c of collapse), "
+              << ranks << " rank(s): " << rate / 1e6 << " M atom-steps/s; memory bandwidth " << bw_before
+              << " / " << bw_after << " GB/s (before / after)\n";
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -160,6 +223,17 @@ int main(int argc, char** argv) {
   auto* resolve = app.add_subcommand("resolve", "Print the resolved case (every default filled in) as JSON");
   resolve->add_option("case", case_path, "case JSON")->required();
 
+  auto* bench = app.add_subcommand("bench", "Benchmarks (a measured bound in the same run)");
+  bench->require_subcommand(1);
+  double bench_tau_c = 1.0;
+  bool bench_json = false;
+  auto* bench_dem_cmd =
+      bench->add_subcommand("dem", "DEM throughput (atom-steps/s) of a case's collapse phase");
+  bench_dem_cmd->add_option("case", case_path, "case JSON")->required();
+  bench_dem_cmd->add_option("--tau-c", bench_tau_c, "collapse time to time, in tau_c")
+      ->check(CLI::PositiveNumber);
+  bench_dem_cmd->add_flag("--json", bench_json, "one JSON object");
+
   auto* doc = app.add_subcommand("case-doc",
                                  "Print every case parameter (default, unit, limits, source) as Markdown");
 
@@ -176,6 +250,14 @@ int main(int argc, char** argv) {
   }
 
   if (*sim) return simulate(case_path, out_dir, dump, quiet);
+  if (*bench_dem_cmd) {
+    try {
+      return bench_dem(case_path, bench_tau_c, bench_json);
+    } catch (const std::exception& e) {
+      std::cerr << "runout: bench failed: " << e.what() << "\n";
+      return kExitFailed;
+    }
+  }
   if (*resolve) {
     try {
       nlohmann::json resolved;

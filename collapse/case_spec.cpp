@@ -493,7 +493,9 @@ const std::vector<Param>& parameter_table() {
        {},
        "E_0",
        "[ours]",
-       "the run stops as settled when KE of the main mass / E_0 stays below this (0 disables)"},
+       "the run stops as settled when KE of the main mass / E_0 stays below this (0 disables); 1e-4 is an "
+       "rms "
+       "grain speed of 1% of sqrt(g H_i), a creep of ~0.3 d per tau_c"},
       {"stop.settle_hold_tau_c",
        Kind::number,
        0.5,
@@ -528,6 +530,18 @@ const std::vector<Param>& parameter_table() {
        "1",
        "[paper] three contacts",
        "a grain counts for the front with at least this many contacts to the main mass"},
+      {"measure.contact_gap_tolerance",
+       Kind::number,
+       1e-3,
+       0,
+       0.1,
+       false,
+       false,
+       {},
+       "r_i + r_j",
+       "[ours]",
+       "discs closer than (r_i + r_j)(1 + this) count as in contact for the main mass and the front (resting "
+       "contacts overlap by ~1e-5 d and flicker under residual vibration)"},
       {"measure.aoa_time_tau_c",
        Kind::number,
        3.0,
@@ -762,8 +776,8 @@ CaseSpec resolve_case(const nlohmann::json& input) {
   const json& st = r["stop"];
   s.stop = {st["settle_ke_threshold"], st["settle_hold_tau_c"], st["settle_after_tau_c"]};
   const json& m = r["measure"];
-  s.measure = {m["front_min_contacts"].get<int>(), m["aoa_time_tau_c"], m["aoa_skip_diameters"],
-               m["aoa_window_diameters"]};
+  s.measure = {m["front_min_contacts"].get<int>(), m["contact_gap_tolerance"], m["aoa_time_tau_c"],
+               m["aoa_skip_diameters"], m["aoa_window_diameters"]};
   return s;
 }
 

@@ -80,6 +80,7 @@ struct CaseSpec {
 
   struct Measure {
     int front_min_contacts;
+    double contact_gap_tolerance;
     double aoa_time_tau_c;
     double aoa_skip_diameters;
     double aoa_window_diameters;

@@ -59,7 +59,7 @@ Snapshot measure_snapshot(const GrainState& s, const CaseSpec& spec, double t_ta
   Snapshot snap;
   snap.t_tau_c = t_tau_c;
   const auto discs = s.discs();
-  const auto graph = measure::build_contacts(discs);
+  const auto graph = measure::build_contacts(discs, spec.measure.contact_gap_tolerance);
   snap.main = measure::main_cluster(graph);
   snap.n_main = static_cast<std::size_t>(std::count(snap.main.begin(), snap.main.end(), true));
   const auto qualifying = measure::qualifying_discs(graph, snap.main, spec.measure.front_min_contacts);

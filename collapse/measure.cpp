@@ -352,4 +352,14 @@ AngleOfAttack angle_of_attack(const std::vector<double>& profile_x, const std::v
   return a;
 }
 
+ContactGraph build_contacts(const std::vector<Disc>& discs, double gap_tolerance) {
+  if (!(gap_tolerance >= 0.0)) throw std::invalid_argument("build_contacts: negative gap tolerance");
+  if (gap_tolerance == 0.0) return build_contacts(discs);
+  // Inflating every radius by the same factor turns the strict overlap test into
+  // |c_i - c_j| < (r_i + r_j)(1 + gap_tolerance).
+  std::vector<Disc> inflated(discs);
+  for (auto& d : inflated) d.r *= 1.0 + gap_tolerance;
+  return build_contacts(inflated);
+}
+
 }  // namespace runout::measure

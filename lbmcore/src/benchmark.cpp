@@ -49,6 +49,7 @@ BenchmarkResult benchmark_lbm(const BenchmarkConfig& bc) {
   r.updates = static_cast<long>(bc.nx) * bc.ny * bc.steps;
   r.mlups = r.updates / r.seconds / 1e6;
   r.threads = max_threads();
+  r.nontemporal_stores = s.nontemporal_stores();
   return r;
 }
 

@@ -23,10 +23,11 @@ class Writer {
   void pod(const T& v) {
     out_.write(reinterpret_cast<const char*>(&v), sizeof(T));
   }
-  template <class T>
-  void vec(const std::vector<T>& v) {
+  template <class V>
+  void vec(const V& v) {
     pod(static_cast<std::uint64_t>(v.size()));
-    out_.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+    out_.write(reinterpret_cast<const char*>(v.data()),
+               static_cast<std::streamsize>(v.size() * sizeof(typename V::value_type)));
   }
   void finish() {
     out_.write(kMagic, sizeof kMagic);
@@ -164,7 +165,7 @@ Solver Solver::load_checkpoint(const std::string& path) {
   Solver s(c);
   s.step_ = r.pod<long>();
   s.num_obstacles_ = r.pod<int>();
-  auto f = r.vec<double>(9 * n);
+  auto f = r.vec<double>(9 * (n + 8));
   auto solid = r.vec<std::int32_t>(n);
   auto fx = r.vec<double>(n);
   auto fy = r.vec<double>(n);
@@ -173,11 +174,11 @@ Solver Solver::load_checkpoint(const std::string& path) {
   r.magic();
   if (keys.size() != values.size()) throw IoError("checkpoint '" + path + "': corrupt link table");
   for (std::size_t k = 0; k < keys.size(); ++k) s.link_q_[keys[k]] = values[k];
-  if (f.size() != 9 * n || solid.size() != n || fx.size() != s.cell_fx_.size() ||
+  if (f.size() != s.f_[s.cur_].size() || solid.size() != n || fx.size() != s.cell_fx_.size() ||
       fy.size() != s.cell_fy_.size())
     throw IoError("checkpoint '" + path + "': array sizes do not match the " + std::to_string(c.nx) + " x " +
                   std::to_string(c.ny) + " grid");
-  s.f_[s.cur_] = std::move(f);
+  s.f_[s.cur_].assign(f.begin(), f.end());
   s.solid_ = std::move(solid);
   s.cell_fx_ = std::move(fx);
   s.cell_fy_ = std::move(fy);

@@ -6,6 +6,13 @@
 
 #include "lbmcore/errors.hpp"
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#define LBMCORE_HAVE_SSE2 1
+#else
+#define LBMCORE_HAVE_SSE2 0
+#endif
+
 namespace runout::lbm {
 
 using namespace d2q9;
@@ -85,8 +92,13 @@ Solver::Solver(SolverConfig config) : cfg_(std::move(config)) {
     throw ParameterError(err.str());
   }
   n_ = static_cast<std::size_t>(cfg_.nx) * cfg_.ny;
-  f_[0].assign(kQ * n_, 0.0);
-  f_[1].assign(kQ * n_, 0.0);
+  stride_ = (n_ + 7) / 8 * 8;  // every population array starts on a 64-byte cache line
+  f_[0].assign(kQ * stride_, 0.0);
+  f_[1].assign(kQ * stride_, 0.0);
+  // Streaming stores pay off only when a grid does not fit in cache: measured on the development VM (1
+  // thread) BGK 104 -> 90 MLUPS at 512^2 (19 MB per grid) but 58 -> 74 at 1024^2 (75 MB) and 68 -> 95 at
+  // 2048^2.
+  nontemporal_ = kQ * stride_ * sizeof(double) > (std::size_t{32} << 20);
   solid_.assign(n_, -1);
   if (cfg_.per_cell_force) {
     cell_fx_.assign(n_, 0.0);
@@ -226,36 +238,85 @@ Solver::CellCounts Solver::cell_counts() {
   return c;
 }
 
+namespace {
+
+// One bulk cell: pull the 9 incoming populations f_q(x) <- f_q*(x - c_q), add the force, collide.
+template <class Op, bool kCellForce, bool kForce>
+[[gnu::always_inline]] inline void bulk_cell(const Op& op, const double* __restrict src, std::size_t stride,
+                                             int nx, std::size_t idx, double fx, double fy, const double* cfx,
+                                             const double* cfy, double* f) {
+#pragma GCC unroll 9
+  for (int q = 0; q < kQ; ++q) f[q] = src[q * stride + idx - (kCy[q] * nx + kCx[q])];
+  if constexpr (kCellForce) {
+    fx += cfx[idx];
+    fy += cfy[idx];
+  }
+  op.template collide<kForce>(f, fx, fy);
+}
+
+}  // namespace
+
+// The destination grid is written once per step and not read again before the next one, so its stores can
+// bypass the cache (non-temporal): this removes the write-allocate read of grid B, 216 -> 144 bytes moved per
+// update in double precision. Blocks of 8 cells are collided into a local buffer (the loop over the 8 lanes
+// vectorises) and streamed out as whole 64-byte lines (64-byte aligned arrays, stride a multiple of 8 cells).
 template <class Op, bool kCellForce, bool kForce>
 void Solver::bulk_kernel(const Op& op, const double* __restrict src, double* __restrict dst) const {
   const int nx = cfg_.nx;
-  const std::size_t n = n_;
+  const std::size_t st = stride_;
   const double fx0 = cfg_.force_x, fy0 = cfg_.force_y;
   const double* cfx = cell_fx_.data();
   const double* cfy = cell_fy_.data();
   const long nruns = static_cast<long>(runs_.size());
-#pragma omp parallel for schedule(static)
-  for (long r = 0; r < nruns; ++r) {
-    const Run run = runs_[r];
-    const std::size_t row = static_cast<std::size_t>(run.j) * nx;
-// No `omp simd`: it privatises f[] into a lane array that blocks vectorisation (GCC 12); with ivdep the
-// loop vectorises after scalar replacement of f[] (measured 2.6x on TRT).
+  const bool nt = nontemporal_;
+#pragma omp parallel
+  {
+#pragma omp for schedule(static)
+    for (long r = 0; r < nruns; ++r) {
+      const Run run = runs_[r];
+      const std::size_t row = static_cast<std::size_t>(run.j) * nx;
+      std::size_t a = row + run.i0;
+      const std::size_t e = row + run.i1 + 1;
+#if LBMCORE_HAVE_SSE2
+      if (nt) {
+        constexpr int kB = 8;
+        // Scalar head up to a cache-line boundary, so that each block writes whole lines.
+        for (; (a % kB) != 0 && a < e; ++a) {
+          double f[kQ];
+          bulk_cell<Op, kCellForce, kForce>(op, src, st, nx, a, fx0, fy0, cfx, cfy, f);
+          for (int q = 0; q < kQ; ++q) dst[q * st + a] = f[q];
+        }
+        for (; a + kB <= e; a += kB) {
+          alignas(64) double out[kQ][kB];
 #pragma GCC ivdep
-    for (int i = run.i0; i <= run.i1; ++i) {
-      const std::size_t idx = row + i;
-      double f[kQ];
-      // Pull streaming: f_q(x) <- f_q*(x - c_q).
+          for (int l = 0; l < kB; ++l) {
+            double f[kQ];
+            bulk_cell<Op, kCellForce, kForce>(op, src, st, nx, a + l, fx0, fy0, cfx, cfy, f);
 #pragma GCC unroll 9
-      for (int q = 0; q < kQ; ++q) f[q] = src[q * n + idx - (kCy[q] * nx + kCx[q])];
-      double fx = fx0, fy = fy0;
-      if constexpr (kCellForce) {
-        fx += cfx[idx];
-        fy += cfy[idx];
+            for (int q = 0; q < kQ; ++q) out[q][l] = f[q];
+          }
+#pragma GCC unroll 9
+          for (int q = 0; q < kQ; ++q) {
+            double* d = dst + q * st + a;
+#pragma GCC unroll 4
+            for (int l = 0; l < kB; l += 2) _mm_stream_pd(d + l, _mm_load_pd(&out[q][l]));
+          }
+        }
       }
-      op.template collide<kForce>(f, fx, fy);
+#endif
+      // No `omp simd`: it privatises f[] into a lane array that blocks vectorisation (GCC 12); with ivdep the
+      // loop vectorises after scalar replacement of f[].
+#pragma GCC ivdep
+      for (std::size_t idx = a; idx < e; ++idx) {
+        double f[kQ];
+        bulk_cell<Op, kCellForce, kForce>(op, src, st, nx, idx, fx0, fy0, cfx, cfy, f);
 #pragma GCC unroll 9
-      for (int q = 0; q < kQ; ++q) dst[q * n + idx] = f[q];
+        for (int q = 0; q < kQ; ++q) dst[q * st + idx] = f[q];
+      }
     }
+#if LBMCORE_HAVE_SSE2
+    _mm_sfence();  // make this thread's streaming stores globally visible before the implicit barrier
+#endif
   }
 }
 

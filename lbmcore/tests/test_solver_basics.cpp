@@ -111,3 +111,28 @@ TEST(Solver, ZouHeVelocityInletImposesTheVelocity) {
   for (int j = 1; j < 11; ++j) EXPECT_NEAR(s.moments(0, j).ux, 0.02, 1e-12);
   EXPECT_NEAR(s.moments(29, 6).rho, 1.0, 1e-12);
 }
+
+TEST(Solver, NontemporalStoresMatchPlainStores) {
+  // The streaming-store path of the bulk kernel (blocks of 8 cells, scalar head) must compute the same flow
+  // as the plain loop, on a grid whose rows are not multiples of 8 and with a per-cell force. The two loops
+  // are vectorised differently, so FMA contraction may differ in the last bit (with -ffp-contract=off they
+  // are bit-identical; measured): compare to 1e-14.
+  auto c = channel(53, 21, lbm::Operator::kMrt, 0.52);
+  c.collision.les = true;
+  c.per_cell_force = true;
+  lbm::Solver a(c), b(c);
+  for (auto* s : {&a, &b}) {
+    s->init_equilibrium([](int i, int j) {
+      return lbm::CellMoments{1.0, 0.03 * std::sin(0.3 * j + 0.1 * i), 0.02 * std::cos(0.2 * i)};
+    });
+    for (std::size_t k = 0; k < s->cell_force_x().size(); ++k) s->cell_force_x()[k] = 1e-6 * (k % 5);
+  }
+  a.set_nontemporal_stores(true);
+  b.set_nontemporal_stores(false);
+  a.run(25);
+  b.run(25);
+  for (int q = 0; q < 9; ++q)
+    for (int j = 0; j < 21; ++j)
+      for (int i = 0; i < 53; ++i)
+        ASSERT_NEAR(a.population(q, i, j), b.population(q, i, j), 1e-14) << q << " " << i << " " << j;
+}

@@ -474,3 +474,20 @@ TEST(Validation, MaskSizeMismatchThrows) {
 
 }  // namespace
 }  // namespace runout::measure
+
+namespace runout::measure {
+namespace {
+// A resting contact that opens by a few nanometres under vibration still counts with the gap tolerance,
+// and a real gap (1% of the radii) does not.
+TEST(BuildContacts, GapToleranceCountsNearContactsOnly) {
+  const double r = 0.7e-3;
+  const std::vector<Disc> discs = {{0.0, 0.0, r}, {2 * r * (1 + 1e-5), 0.0, r}, {0.0, 2 * r * 1.01, r}};
+  EXPECT_EQ(build_contacts(discs).degree(0), 0u);
+  const ContactGraph g = build_contacts(discs, 1e-3);
+  EXPECT_EQ(g.degree(0), 1u);
+  EXPECT_EQ(g.neighbours[g.offsets[0]], 1);
+  EXPECT_EQ(build_contacts(discs, 0.0).degree(0), 0u);
+  EXPECT_THROW(build_contacts(discs, -1.0), std::invalid_argument);
+}
+}  // namespace
+}  // namespace runout::measure

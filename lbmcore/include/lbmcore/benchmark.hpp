@@ -24,10 +24,10 @@ struct BenchmarkResult {
   long updates = 0;
   int threads = 1;
   /// Bytes read + written per update by the kernel as counted for the roofline (9 loads + 9 stores of
-  /// doubles = 144 B). The two-grid pull additionally causes a write-allocate read of the destination line
-  /// (216 B actually moved) unless the stores bypass the cache.
+  /// doubles = 144 B). With non-temporal stores (default on grids > 32 MiB per population grid) that is also
+  /// what moves; with ordinary stores the write-allocate read of the destination adds 72 B (216 B).
   double bytes_per_update = 144.0;
-  double bytes_per_update_with_write_allocate = 216.0;
+  bool nontemporal_stores = false;
 };
 
 /// Runs a doubly periodic nx x ny shear flow for warmup + steps steps with the chosen operator.

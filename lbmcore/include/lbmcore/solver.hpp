@@ -5,15 +5,17 @@
 // walls lie on the domain faces x = 0, x = nx, y = 0, y = ny (so a channel between bottom and top walls has
 // width H = ny). Zou-He boundaries act on the first/last node column or row (node at x = 0.5 or nx - 0.5).
 //
-// Streaming is a two-grid pull (read neighbours from grid A, write the cell in grid B, swap). An in-place
-// scheme (AA pattern / esoteric pull) would save the write-allocate traffic of grid B (216 -> 144 B per
-// update in double precision); it is not implemented yet (see README.md).
+// Streaming is a two-grid pull (read neighbours from grid A, write the cell in grid B, swap). On large grids
+// the bulk kernel writes grid B with non-temporal stores, which removes the write-allocate read of grid B
+// (216 -> 144 B moved per update in double precision) as an in-place scheme (AA pattern / esoteric pull) would,
+// at the price of twice the memory; in-place streaming is not implemented (see README.md).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <new>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -24,6 +26,27 @@
 #include "lbmcore/psm.hpp"
 
 namespace runout::lbm {
+
+/// 64-byte aligned allocator for the population arrays (whole cache lines for streaming stores).
+template <class T>
+struct CacheAlignedAllocator {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheAlignedAllocator() = default;
+  template <class U>
+  CacheAlignedAllocator(const CacheAlignedAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, kAlign); }
+  template <class U>
+  bool operator==(const CacheAlignedAllocator<U>&) const noexcept {
+    return true;
+  }
+  template <class U>
+  bool operator!=(const CacheAlignedAllocator<U>&) const noexcept {
+    return false;
+  }
+};
+using PopulationVector = std::vector<double, CacheAlignedAllocator<double>>;
 
 class Solver {
  public:
@@ -91,6 +114,12 @@ class Solver {
   void save_checkpoint(const std::string& path) const;
   static Solver load_checkpoint(const std::string& path);
 
+  /// Streaming (non-temporal) stores of the bulk kernel's destination grid (x86 only). Default: on when one
+  /// population grid exceeds 32 MiB (it cannot stay in cache anyway). Results agree to round-off (FMA
+  /// contraction may differ between the two loops; test Solver.NontemporalStoresMatchPlainStores).
+  void set_nontemporal_stores(bool on) { nontemporal_ = on; }
+  bool nontemporal_stores() const { return nontemporal_; }
+
   /// Cell classification counts (bulk fast path, generic boundary path, idle solid) for diagnostics.
   struct CellCounts {
     long bulk = 0;
@@ -107,7 +136,7 @@ class Solver {
   };
 
   std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * cfg_.nx + i; }
-  std::size_t pop(int q, std::size_t idx) const { return static_cast<std::size_t>(q) * n_ + idx; }
+  std::size_t pop(int q, std::size_t idx) const { return static_cast<std::size_t>(q) * stride_ + idx; }
   void classify();
   template <class Op>
   void step_with(const Op& op);
@@ -125,8 +154,10 @@ class Solver {
   double force_y(std::size_t idx) const { return cfg_.force_y + (cell_fy_.empty() ? 0.0 : cell_fy_[idx]); }
 
   SolverConfig cfg_;
-  std::size_t n_ = 0;
-  std::array<std::vector<double>, 2> f_;
+  std::size_t n_ = 0;       // cells
+  std::size_t stride_ = 0;  // distance between population arrays (n_ rounded up to 8: 64-byte aligned)
+  bool nontemporal_ = false;
+  std::array<PopulationVector, 2> f_;
   int cur_ = 0;
   long step_ = 0;
   std::vector<std::int32_t> solid_;  // -1 fluid, else obstacle id
