@@ -404,6 +404,8 @@ void Solver::gather(const double* src, int i, int j, double* f, double* obs) con
     }
     f[q] = src[pop(qs, sidx)];
   }
+  // A node on two Zou-He sides (a corner) takes the first in the order left, right, bottom, top; where a
+  // Zou-He side meets a wall the wall's bounce-back supplies the populations Zou-He treats as known.
   if (i == 0 && is_zou_he(cfg_.boundary[0].type)) {
     zou_he(Side::kLeft, i, j, f);
   } else if (i == nx - 1 && is_zou_he(cfg_.boundary[1].type)) {

@@ -5,7 +5,7 @@ include(GoogleTest)
 function(lbmcore_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE runout::lbmcore GTest::gtest_main)
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} TEST_PREFIX "lbmcore." PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 lbmcore_test(lbmcore_unit_tests quick
@@ -13,7 +13,8 @@ lbmcore_test(lbmcore_unit_tests quick
   test_disc_coverage.cpp
   test_units.cpp
   test_solver_basics.cpp
-  test_io.cpp)
+  test_io.cpp
+  test_benchmark.cpp)
 lbmcore_test(lbmcore_validation_tests validation
   test_channel_flows.cpp
   test_taylor_green.cpp

@@ -8,6 +8,7 @@
 
 #include "atom.h"
 #include "collapse/case_spec.hpp"
+#include "collapse/collapse_run.hpp"
 #include "collapse/contact_law.hpp"
 #include "collapse/dem_setup.hpp"
 #include "collapse/grain_sizes.hpp"
@@ -27,6 +28,27 @@ struct Collision {
   double contact_time;  // time with overlap [s]
 };
 
+/// Steps until the contact given by `in_contact` has formed and opened again; the restitution is read by
+/// `rebound` on the first state after separation, the contact time counts the steps with overlap.
+template <class InContact, class Rebound>
+Collision run_collision(LammpsSession& lmp, double dt, InContact in_contact, Rebound rebound) {
+  Collision c{0.0, 0.0};
+  long steps_in_contact = 0;
+  bool needs_setup = true;
+  for (int k = 0; k < 200000; ++k) {
+    run_steps(lmp, 1, needs_setup);
+    const GrainState s = lmp.gather();
+    if (in_contact(s)) {
+      ++steps_in_contact;
+    } else if (steps_in_contact > 0) {
+      c.restitution = rebound(s);
+      break;
+    }
+  }
+  c.contact_time = steps_in_contact * dt;
+  return c;
+}
+
 /// Head-on collision of two discs (no gravity, no friction effect: central impact) at relative speed v.
 Collision collide_pair(const CaseSpec& spec, double r1, double r2, double v, double dt) {
   const DemParameters dem = derive_dem(spec);
@@ -39,23 +61,9 @@ Collision collide_pair(const CaseSpec& spec, double r1, double r2, double v, dou
   auto* atom = lmp.lammps()->atom;
   for (int i = 0; i < atom->nlocal; ++i) atom->v[i][0] = atom->tag[i] == 1 ? v / 2 : -v / 2;
   lmp.command("run 0");
-  Collision c{0.0, 0.0};
-  long steps_in_contact = 0;
-  bool first = true;
-  for (int k = 0; k < 200000; ++k) {
-    lmp.command(first ? "run 1 post no" : "run 1 pre no post no");
-    first = false;
-    const GrainState s = lmp.gather();
-    const double dist = s.x[1] - s.x[0];
-    const bool overlap = dist < s.r[0] + s.r[1];
-    if (overlap) ++steps_in_contact;
-    if (!overlap && steps_in_contact > 0) {
-      c.restitution = (s.vx[1] - s.vx[0]) / v;
-      break;
-    }
-  }
-  c.contact_time = steps_in_contact * dt;
-  return c;
+  return run_collision(
+      lmp, dt, [](const GrainState& s) { return s.x[1] - s.x[0] < s.r[0] + s.r[1]; },
+      [v](const GrainState& s) { return (s.vx[1] - s.vx[0]) / v; });
 }
 
 /// A disc thrown at the base wall (wall contact law of the case).
@@ -68,22 +76,9 @@ Collision collide_wall(const CaseSpec& spec, double r, double v, double dt) {
   lmp.command(
       wall_fix_command("base", spec.walls, dem.tsuji_walls, spec.walls.friction_deg, "yplane 0 NULL"));
   lmp.command("velocity all set 0 " + num(-v) + " 0");
-  Collision c{0.0, 0.0};
-  long steps_in_contact = 0;
-  bool first = true;
-  for (int k = 0; k < 200000; ++k) {
-    lmp.command(first ? "run 1 post no" : "run 1 pre no post no");
-    first = false;
-    const GrainState s = lmp.gather();
-    const bool overlap = s.y[0] < s.r[0];
-    if (overlap) ++steps_in_contact;
-    if (!overlap && steps_in_contact > 0) {
-      c.restitution = s.vy[0] / v;
-      break;
-    }
-  }
-  c.contact_time = steps_in_contact * dt;
-  return c;
+  return run_collision(
+      lmp, dt, [](const GrainState& s) { return s.y[0] < s.r[0]; },
+      [v](const GrainState& s) { return s.vy[0] / v; });
 }
 
 // Random pairs drawn from the case's own size distribution: e = 0.26 +/- 0.01 for every pair, and the

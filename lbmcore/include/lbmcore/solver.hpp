@@ -7,8 +7,8 @@
 //
 // Streaming is a two-grid pull (read neighbours from grid A, write the cell in grid B, swap). On large grids
 // the bulk kernel writes grid B with non-temporal stores, which removes the write-allocate read of grid B
-// (216 -> 144 B moved per update in double precision) as an in-place scheme (AA pattern / esoteric pull) would,
-// at the price of twice the memory; in-place streaming is not implemented (see README.md).
+// (216 -> 144 B moved per update in double precision) as an in-place scheme (AA pattern / esoteric pull)
+// would, at the price of twice the memory; in-place streaming is not implemented (see README.md).
 #pragma once
 
 #include <array>
