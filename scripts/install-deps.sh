@@ -15,6 +15,7 @@ set -euo pipefail
 #   libgtest-dev                      - unit and physics tests
 #   libcli11-dev                      - the runout command-line interface
 #   python3                           - scripts/ helpers in the test-suite (no pip packages)
+#   python3-vtk9                      - a real VTK reader for the test of lbmcore's .vti output (ParaView reads the same)
 packages=(
   build-essential cmake pkg-config
   liblammps-dev lammps
@@ -23,7 +24,7 @@ packages=(
   libeigen3-dev nlohmann-json3-dev
   libsqlite3-dev sqlite3
   libgtest-dev libcli11-dev
-  python3
+  python3 python3-vtk9
 )
 
 missing=()

@@ -53,7 +53,7 @@ BenchmarkResult benchmark_lbm(const BenchmarkConfig& bc) {
     for (int k = 0; k < bc.psm_discs; ++k) {
       discs.push_back({0.5 * h + (k % per_row) * h + 0.13, 0.5 * h + (k / per_row) * h + 0.07});
     }
-    s.enable_psm(PsmWeighting::kLinear);
+    s.enable_psm(PsmWeighting::kNobleTorczynski);
   }
   double mapping = 0.0;
   const auto one_step = [&](long n) {

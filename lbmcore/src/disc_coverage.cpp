@@ -77,7 +77,20 @@ std::vector<CellCoverage> disc_coverage(double cx, double cy, double r, int nx, 
       } else if (i < 0 || i >= nx) {
         continue;
       }
-      const double frac = circle_rectangle_area(cx, cy, r, i, j, i + 1.0, j + 1.0);
+      // Shortcuts (most cells of a disc): all four corners inside -> fully covered; nearest point of the cell
+      // farther than r -> not covered. Only the cells cut by the circle need the exact area.
+      const double dx0 = i - cx, dx1 = i + 1.0 - cx, dy0 = j - cy, dy1 = j + 1.0 - cy;
+      const double fx = std::max(dx0 * dx0, dx1 * dx1), fy = std::max(dy0 * dy0, dy1 * dy1);
+      const double nx_ = dx0 > 0 ? dx0 : (dx1 < 0 ? dx1 : 0.0), ny_ = dy0 > 0 ? dy0 : (dy1 < 0 ? dy1 : 0.0);
+      const double r2 = r * r;
+      double frac;
+      if (fx + fy <= r2) {
+        frac = 1.0;
+      } else if (nx_ * nx_ + ny_ * ny_ >= r2) {
+        continue;
+      } else {
+        frac = circle_rectangle_area(cx, cy, r, i, j, i + 1.0, j + 1.0);
+      }
       if (frac > min_fraction) out.push_back({ii, jj, std::min(1.0, frac)});
     }
   }

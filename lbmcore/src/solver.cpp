@@ -201,6 +201,7 @@ void Solver::classify() {
   const int nx = cfg_.nx, ny = cfg_.ny;
   runs_.clear();
   generic_.clear();
+  bulk_.assign(n_, 0);
   const bool zh[4] = {is_zou_he(cfg_.boundary[0].type), is_zou_he(cfg_.boundary[1].type),
                       is_zou_he(cfg_.boundary[2].type), is_zou_he(cfg_.boundary[3].type)};
   for (int j = 0; j < ny; ++j) {
@@ -216,6 +217,7 @@ void Solver::classify() {
               ((zh[0] && i == 0) || (zh[1] && i == nx - 1) || (zh[2] && j == 0) || (zh[3] && j == ny - 1)))
             bulk = false;
           if (!bulk) generic_.push_back(static_cast<int>(idx));
+          bulk_[idx] = bulk ? 1 : 0;
         }
       }
       if (bulk && run_start < 0) run_start = i;
@@ -517,7 +519,12 @@ void Solver::psm_kernel(const Op& op, const double* src, double* dst) {
       continue;
     }
     double f[kQ], fluid[kQ];
-    gather(src, c.i, c.j, f, nullptr);
+    if (bulk_[idx]) {
+      // All neighbours inside and fluid: plain pull, no boundary rules needed.
+      for (int q = 0; q < kQ; ++q) f[q] = src[pop(q, idx - (kCy[q] * cfg_.nx + kCx[q]))];
+    } else {
+      gather(src, c.i, c.j, f, nullptr);
+    }
     const double fx = force_x(idx), fy = force_y(idx);
     const double b = psm_weight(w, c.eps, tau);
     for (int q = 0; q < kQ; ++q) fluid[q] = f[q];

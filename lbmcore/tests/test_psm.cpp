@@ -14,15 +14,18 @@ namespace {
 // resistance k = F_disc / U, with U = flux per unit width through the column i = 0 (away from the disc).
 // Comparing k at equal force compares drag at (nearly) equal Reynolds number; the flow is steady without the
 // acoustic sloshing of an inlet/outlet channel.
-double resistance(int mode, lbm::PsmWeighting w, double tau, int l, double d, long steps) {
+// mode 0: staircase bounce-back disc, 1: PSM disc, 2: interpolated bounce-back disc (Bouzidi et al. 2001).
+double resistance(int mode, lbm::PsmWeighting w, double tau, int l, double d, long steps,
+                  double force = 1e-6) {
   auto c = periodic_box(l, l, lbm::Operator::kTrt, tau);
-  c.force_x = 1e-6;
+  c.collision.trt_magic = 3.0 / 16.0;  // wall location independent of tau
+  c.force_x = force;
   lbm::Solver s(c);
   const double cx = 0.5 * l + 0.3, cy = 0.5 * l + 0.2;
-  if (mode > 0) {
+  if (mode == 1) {
     s.enable_psm(w).add_disc(0, cx, cy, 0.5 * d, 0.0, 0.0, 0.0);
   } else {
-    s.add_solid_disc(cx, cy, 0.5 * d, 0);
+    s.add_solid_disc(cx, cy, 0.5 * d, 0, mode == 2);
   }
   s.run(steps);
   double q = 0;
@@ -30,7 +33,7 @@ double resistance(int mode, lbm::PsmWeighting w, double tau, int l, double d, lo
     const auto m = s.moments(0, j);
     q += m.rho * m.ux;
   }
-  const double f = mode > 0 ? s.psm().loads()[0].fx : s.obstacle_force(0)[0];
+  const double f = mode == 1 ? s.psm().loads()[0].fx : s.obstacle_force(0)[0];
   return f / (q / l);
 }
 
@@ -126,4 +129,24 @@ TEST(Psm, MovingDiscGalileanInvariance) {
       EXPECT_NEAR(moving / fixed, 1.0, 0.03) << lbm::to_string(w) << " tau " << tau;
     }
   }
+}
+
+TEST(Psm, PaperOperatingPointStokesDrag) {
+  // The concern: the Noble-Torczynski weight vanishes in partly covered cells as tau -> 1/2. Steady
+  // Stokes flow (Re = U d / nu ~ 1.5) through the periodic array at tau = 0.504, 10 cells per diameter (the
+  // paper's hydrodynamic diameter is ~11 cells), 180,000 steps (~6 viscous e-folding times of the 40^2 box),
+  // against the interpolated bounce-back disc. Measured: NT -0.17 %, linear +12.9 % (at 16 cells: +0.15 %,
+  // +7.8 %): the NT weighting is the one that holds at tau = 0.504 in this test.
+  const int l = 40;
+  const double d = 10, tau = 0.504, force = 1e-9;
+  const long steps = 180000;
+  const double ref = resistance(2, lbm::PsmWeighting::kLinear, tau, l, d, steps, force);
+  const double nt = resistance(1, lbm::PsmWeighting::kNobleTorczynski, tau, l, d, steps, force);
+  const double lin = resistance(1, lbm::PsmWeighting::kLinear, tau, l, d, steps, force);
+  std::printf(
+      "[psm stokes drag d=10 tau=0.504] k: interpolated BB %.5f, PSM NT %.5f (%+.2f%%), PSM linear %.5f "
+      "(%+.2f%%)\n",
+      ref, nt, 100 * (nt / ref - 1), lin, 100 * (lin / ref - 1));
+  EXPECT_NEAR(nt / ref, 1.0, 0.03);
+  EXPECT_GT(lin / ref, nt / ref);  // the linear weighting over-predicts the drag here (recorded, see above)
 }

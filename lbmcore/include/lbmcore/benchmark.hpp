@@ -18,7 +18,7 @@ struct BenchmarkConfig {
   double tau = 0.6;
   /// With psm_discs > 0: that many discs of radius psm_radius (cells) packed in rows from the bottom-left
   /// corner (centre spacing 2.6 radii), moving slowly, remapped (PsmField::clear + add_disc) before every
-  /// step with the linear weighting; the mapping is timed apart from the step.
+  /// step (Noble-Torczynski weighting); the mapping is timed apart from the step.
   int psm_discs = 0;
   double psm_radius = 5.6;
 };

@@ -15,11 +15,12 @@ namespace runout::lbm {
 
 enum class PsmWeighting {
   /// B = eps (tau - 1/2) / ((1 - eps) + (tau - 1/2)) (NT 1998, Eq. 9). Tends to 0 in partly covered cells as
-  /// tau -> 1/2: at tau = 0.504 a half-covered cell has B = 0.008, so only fully covered cells act as solid
-  /// and the effective radius shrinks towards the fully covered core.
+  /// tau -> 1/2 (a half-covered cell has B = 0.008 at tau = 0.504), yet measured in steady Stokes flow at
+  /// tau = 0.504 it gives the drag of an interpolated bounce-back disc to 0.2 % (test
+  /// Psm.PaperOperatingPointStokesDrag): the recommended choice at the paper's operating point.
   kNobleTorczynski,
-  /// B = eps (the simpler weighting NT 1998 discuss, used e.g. by Strack & Cook 2007 / Owen et al. 2011's
-  /// alternatives). Independent of tau: the choice at the paper's operating point (tau ~ 0.504).
+  /// B = eps, independent of tau (the simple weighting NT 1998 compare against). Over-predicts the drag by
+  /// 8-16 % at tau = 0.504 (8-16 cells per diameter); within 2 % at tau = 1.
   kLinear,
 };
 

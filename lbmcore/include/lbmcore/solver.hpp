@@ -164,7 +164,8 @@ class Solver {
   std::vector<double> cell_fx_, cell_fy_;
   bool dirty_ = true;
   std::vector<Run> runs_;
-  std::vector<int> generic_;  // cell indices needing the boundary-aware path
+  std::vector<int> generic_;        // cell indices needing the boundary-aware path
+  std::vector<std::uint8_t> bulk_;  // 1 where the cell takes the bulk fast path
   int num_obstacles_ = 0;
   std::vector<double> obstacle_force_;  // 2 per obstacle
   std::unique_ptr<PsmField> psm_;
