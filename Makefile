@@ -20,12 +20,16 @@ build: configure
 run: build
 	$(BUILD)/runout simulate examples/small_dry.json --out $(RUN_DIR)
 
+# ctest runs tests side by side: one OpenMP thread each, and no spinning (oversubscribed spin-waits
+# slow OpenMP tests by 100x on a loaded 2-core machine).
+TEST_ENV = OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
+
 test: build
-	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) $(CTEST_ARGS)
+	$(TEST_ENV) ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) $(CTEST_ARGS)
 
 # The fast tier: unit tests and input checks, seconds.
 test-quick: build
-	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -L quick
+	$(TEST_ENV) ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -L quick
 
 clean:
 	rm -rf $(BUILD)

@@ -493,9 +493,10 @@ const std::vector<Param>& parameter_table() {
        {},
        "E_0",
        "[ours]",
-       "the run stops as settled when KE of the main mass / E_0 stays below this (0 disables); 1e-4 is an "
-       "rms "
-       "grain speed of 1% of sqrt(g H_i), a creep of ~0.3 d per tau_c"},
+       "the run stops as settled when KE of the main mass (its grains with >= front_min_contacts contacts) / "
+       "E_0 stays below this (0 disables); 1e-4 is an rms grain speed of 1% of sqrt(g H_i), a creep of ~0.3 "
+       "d "
+       "per tau_c"},
       {"stop.settle_hold_tau_c",
        Kind::number,
        0.5,

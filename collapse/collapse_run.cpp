@@ -52,7 +52,7 @@ struct Snapshot {
   measure::Extent front;   // from discs with >= front_min_contacts contacts to the main mass
   std::vector<bool> main;  // the main mass
   std::size_t n_main = 0;
-  Energies all, main_mass;
+  Energies all, main_mass;  // main_mass: grains with >= front_min_contacts contacts to the main mass
 };
 
 Snapshot measure_snapshot(const GrainState& s, const CaseSpec& spec, double t_tau_c) {
@@ -65,7 +65,9 @@ Snapshot measure_snapshot(const GrainState& s, const CaseSpec& spec, double t_ta
   const auto qualifying = measure::qualifying_discs(graph, snap.main, spec.measure.front_min_contacts);
   snap.front = measure::extent(discs, qualifying);
   snap.all = energies(s, nullptr, spec.dem.gravity);
-  snap.main_mass = energies(s, &snap.main, spec.dem.gravity);
+  // The settled test looks at the body of the deposit (the grains that count for the front), not at
+  // surface grains still rolling over it with one or two contacts.
+  snap.main_mass = energies(s, &qualifying, spec.dem.gravity);
   return snap;
 }
 

@@ -155,14 +155,15 @@ json metrics_of(const fs::path& dir) {
   return m;
 }
 
-// A few hundred discs (the 10,000 cm^3 column at grain scale 4): the collapse settles or reaches t_end with a
-// run-out between 0 and 1 L_i (dry scaling law at a = 0.2: 0.24-0.33 at paper scale; coarse grains differ),
-// writes every output, and the same case and seed give identical metrics.
+// A few hundred discs (the 10,000 cm^3 column at grain scale 4, six grain layers): the collapse settles
+// (coarse grains keep a collisional front alive for long: ~17 tau_c) with a run-out between 0 and 1 L_i (dry
+// scaling law at a = 0.2: 0.24-0.33 at paper scale; coarse grains differ), writes every output, and the same
+// case and seed give identical metrics.
 TEST(SmallCollapse, SettlesWithPhysicalRunoutAndIsReproducible) {
   TempDir dir;
   const auto file =
       dir.write("case.json", R"({"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "seed": 5,
-    "t_end_tau_c": 12, "grains": {"scale": 4.0}})");
+    "t_end_tau_c": 25, "grains": {"scale": 4.0}})");
   const Result a = run("simulate " + file.string() + " --out " + (dir.path() / "a").string() + " --quiet");
   ASSERT_EQ(a.exit_code, 0) << a.output;
   for (const char* f : {"metrics.json", "series.csv", "profiles.csv", "case.json", "provenance.json"})
