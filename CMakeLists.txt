@@ -21,12 +21,12 @@ find_package(OpenMP)
 
 enable_testing()
 
-# Code version recorded in every run's provenance.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE RUNOUT_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT RUNOUT_GIT_COMMIT)
-  set(RUNOUT_GIT_COMMIT "unknown")
-endif()
+# Code version recorded in every run's provenance: read at build time (a configure-time value goes stale).
+add_custom_target(runout_git_version ALL
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/runout_git_version.hpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/runout_git_version.hpp
+  COMMENT "Recording the git commit")
 
 # Dependency direction: lbmcore <- lammps-fix <- collapse <- apps; tests sit on top.
 add_subdirectory(lbmcore)

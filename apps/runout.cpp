@@ -19,9 +19,7 @@
 #ifndef RUNOUT_VERSION
 #define RUNOUT_VERSION "unknown"
 #endif
-#ifndef RUNOUT_GIT_COMMIT
-#define RUNOUT_GIT_COMMIT "unknown"
-#endif
+#include "runout_git_version.hpp"  // RUNOUT_GIT_COMMIT, RUNOUT_GIT_DIRTY (generated at build time)
 #ifndef RUNOUT_CXX_FLAGS
 #define RUNOUT_CXX_FLAGS ""
 #endif
@@ -101,6 +99,7 @@ int simulate(const std::string& case_path, const std::string& out_dir, bool dump
   const auto t0 = std::chrono::steady_clock::now();
   nlohmann::json provenance = {{"runout_version", RUNOUT_VERSION},
                                {"git_commit", RUNOUT_GIT_COMMIT},
+                               {"git_dirty", RUNOUT_GIT_DIRTY},
                                {"compiler", std::string("g++ ") + __VERSION__},
                                {"cxx_flags", RUNOUT_CXX_FLAGS},
                                {"host", hostname()},
