@@ -168,6 +168,15 @@ std::vector<std::string> wall_commands(const CaseSpec& spec, const CaseGeometry&
       wall_fix_command(kGateFix, spec.walls, dem.tsuji_walls, friction_deg, "xplane NULL " + num(geo.L_i))};
 }
 
+/// With several ranks, LAMMPS's even split of the long box would leave the column on one rank: cut the box
+/// by grain count instead (shifting the cuts along x; comm_style tiled is not supported by the granular
+/// pair in this LAMMPS), now and every 1000 steps as the mass spreads. Must follow
+/// the pair style (LAMMPS requires fix balance after the pair's neigh_history fix).
+void balance_ranks(LammpsSession& lmp) {
+  if (lmp.ranks() == 1) return;
+  lmp.commands({"balance 1.05 shift x 20 1.02", "fix balance all balance 1000 1.05 shift x 20 1.02"});
+}
+
 std::string log_path(const std::string& dir, const char* name) {
   return dir.empty() ? std::string() : (std::filesystem::path(dir) / name).string();
 }
@@ -209,6 +218,7 @@ PreparedColumn prepare_column(const CaseSpec& spec, MPI_Comm comm, const std::st
     lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, 0.0));
     lmp.commands(wall_commands(spec, geo, dem, sc, 0.0));
     lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
+    balance_ranks(lmp);  // after the pair style: fix balance must follow its neigh_history fix
     if (spec.deposition.compaction_damping_per_tau_c > 0.0) {
       const double m_mean = disc_mass(spec.grains.density, geo.mean_radius);
       lmp.command("fix settle all viscous " +
@@ -243,6 +253,7 @@ PreparedColumn prepare_column(const CaseSpec& spec, MPI_Comm comm, const std::st
   lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
   lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
   lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
+  balance_ranks(lmp);  // after the pair style: fix balance must follow its neigh_history fix
   bool needs_setup = true;
   col.relaxation = relax(lmp, dem.dt, chunk_time, spec.deposition.relax_ke_threshold,
                          spec.deposition.relax_hold_tau_c * geo.tau_c,
