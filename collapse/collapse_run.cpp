@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -125,8 +124,6 @@ RelaxResult relax(LammpsSession& lmp, double dt, double chunk_time, double thres
     if (lmp.rank() == 0) {
       const Energies e = energies(s, nullptr, g);
       r.final_ke_ratio = (e.translational + e.rotational) / e.potential;
-      if (std::getenv("RUNOUT_DEBUG_RELAX"))
-        std::fprintf(stderr, "relax t=%g KE/E=%g\n", r.time_s, r.final_ke_ratio);
       quiet = r.final_ke_ratio < threshold ? quiet + chunk * dt : 0.0;
       done = quiet >= hold;
     }

@@ -59,6 +59,9 @@ struct BadCase {
   std::string must_mention;  // the field (and where useful the value)
 };
 
+// Test names and failure messages show the case's name, not its bytes.
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
 class BadInput : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadInput, ExitTwoOneMessageNothingWritten) {
