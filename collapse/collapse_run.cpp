@@ -180,6 +180,22 @@ std::string log_path(const std::string& dir, const char* name) {
 
 }  // namespace
 
+ColumnStats column_stats(const GrainState& s, const CaseGeometry& geo) {
+  ColumnStats c;
+  const double m = 6.0 * geo.r_max;
+  double area = 0.0, area_bulk = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double a = kPi * s.r[i] * s.r[i];
+    area += a;
+    if (s.x[i] > m && s.x[i] < geo.L_i - m && s.y[i] > m && s.y[i] < geo.H_i - m) area_bulk += a;
+    c.height = std::max(c.height, s.y[i] + s.r[i]);
+    c.length = std::max(c.length, s.x[i] + s.r[i]);
+  }
+  c.packing_box = area / (geo.L_i * geo.H_i);
+  c.packing_bulk = area_bulk / ((geo.L_i - 2 * m) * (geo.H_i - 2 * m));
+  return c;
+}
+
 void run_steps(LammpsSession& lmp, long long steps, bool& needs_setup) {
   if (steps <= 0) return;
   lmp.command("run " + std::to_string(steps) + (needs_setup ? " post no" : " pre no post no"));
@@ -277,22 +293,8 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
 
   // Initial state: packing, dimensions, E_0.
   GrainState s0 = lmp.gather();
-  double packing = 0.0, packing_bulk = 0.0, H_meas = 0.0, L_meas = 0.0, E_0 = 0.0;
-  if (rank == 0) {
-    double area = 0.0, area_bulk = 0.0;
-    // Bulk window: away from the walls and the top by 3 max diameters (counting by centre).
-    const double m = 6.0 * geo.r_max;
-    for (std::size_t i = 0; i < s0.size(); ++i) {
-      const double a = kPi * s0.r[i] * s0.r[i];
-      area += a;
-      if (s0.x[i] > m && s0.x[i] < geo.L_i - m && s0.y[i] > m && s0.y[i] < geo.H_i - m) area_bulk += a;
-      H_meas = std::max(H_meas, s0.y[i] + s0.r[i]);
-      L_meas = std::max(L_meas, s0.x[i] + s0.r[i]);
-    }
-    packing = area / (geo.L_i * geo.H_i);
-    packing_bulk = area_bulk / ((geo.L_i - 2 * m) * (geo.H_i - 2 * m));
-    E_0 = energies(s0, nullptr, g).potential;
-  }
+  const ColumnStats initial = column_stats(s0, geo);
+  const double E_0 = rank == 0 ? energies(s0, nullptr, g).potential : 0.0;
 
   // 3. Gate removed instantaneously; run to t_end or until settled.
   lmp.command(std::string("unfix ") + kGateFix);
@@ -404,14 +406,14 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   };
   put("n_discs", s0.size(), "1", "grains in the column");
   put("n_deposited", column.deposited, "1", "grains deposited before compaction and trimming");
-  put("packing_fraction", packing, "1",
+  put("packing_fraction", initial.packing_box, "1",
       "disc area / (L_i H_i) after relaxation (the bounding box, as the authors)");
-  put("packing_fraction_bulk", packing_bulk, "1",
+  put("packing_fraction_bulk", initial.packing_bulk, "1",
       "disc area fraction away from walls and top (3 d_max margins)");
   put("L_i", geo.L_i, "m", "initial column length (gate position), sqrt(V / a)");
   put("H_i", geo.H_i, "m", "initial column height, a L_i");
-  put("L_i_measured", L_meas, "m", "furthest grain edge of the relaxed column");
-  put("H_i_measured", H_meas, "m", "highest grain top of the relaxed column");
+  put("L_i_measured", initial.length, "m", "furthest grain edge of the relaxed column");
+  put("H_i_measured", initial.height, "m", "highest grain top of the relaxed column");
   put("tau_c", geo.tau_c, "s", "sqrt(H_i / g)");
   put("E_0", E_0, "J/m", "initial potential energy sum m g y (dry weight), per metre of depth");
   put("L_f", L_f, "m",

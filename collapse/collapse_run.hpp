@@ -41,6 +41,15 @@ inline constexpr const char* kGateFix = "gate";
 /// friction). LAMMPS logs go to log_dir (none when empty).
 PreparedColumn prepare_column(const CaseSpec& spec, MPI_Comm comm, const std::string& log_dir);
 
+/// Packing and dimensions of a column at rest (rank 0's gathered state).
+struct ColumnStats {
+  double packing_box = 0.0;   // disc area / (L_i H_i): the bounding box, as the authors measure it
+  double packing_bulk = 0.0;  // disc area fraction 3 d_max (by centre) away from the walls and the top
+  double height = 0.0;        // highest grain top [m]
+  double length = 0.0;        // furthest grain edge [m]
+};
+ColumnStats column_stats(const GrainState& s, const CaseGeometry& geo);
+
 /// Runs `steps` DEM steps of a continuing run (LAMMPS setup only when `needs_setup`, which it clears).
 void run_steps(LammpsSession& lmp, long long steps, bool& needs_setup);
 

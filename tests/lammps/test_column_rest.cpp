@@ -50,23 +50,14 @@ class PreparedColumnTest : public ::testing::Test {
 // packing is the area fraction of the bulk, 3 d_max away from the walls and the top (by centre): the trimmed
 // top's roughness lowers the bounding-box fraction by ~r / H_i, which at grain scale 2 is 3%.
 TEST_F(PreparedColumnTest, PackingAndDimensions) {
-  const GrainState s = column_->lmp->gather();
   const CaseGeometry g = case_geometry(spec_);
-  const double m = 6.0 * g.r_max;
-  double area = 0.0, area_box = 0.0, top = 0.0, right = 0.0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    const double a = M_PI * s.r[i] * s.r[i];
-    area_box += a;
-    if (s.x[i] > m && s.x[i] < g.L_i - m && s.y[i] > m && s.y[i] < g.H_i - m) area += a;
-    top = std::max(top, s.y[i] + s.r[i]);
-    right = std::max(right, s.x[i] + s.r[i]);
-  }
-  const double packing = area / ((g.L_i - 2 * m) * (g.H_i - 2 * m));
+  const ColumnStats stats = column_stats(column_->lmp->gather(), g);
+  const double packing = stats.packing_bulk;
   EXPECT_GE(packing, 0.80);
   EXPECT_LE(packing, 0.86);
-  RecordProperty("packing_bounding_box", std::to_string(area_box / (g.L_i * g.H_i)));
-  EXPECT_NEAR(top / g.H_i, 1.0, 0.02);
-  EXPECT_NEAR(right / g.L_i, 1.0, 0.02);
+  RecordProperty("packing_bounding_box", std::to_string(stats.packing_box));
+  EXPECT_NEAR(stats.height / g.H_i, 1.0, 0.02);
+  EXPECT_NEAR(stats.length / g.L_i, 1.0, 0.02);
   EXPECT_TRUE(column_->relaxation.converged);
   RecordProperty("packing", std::to_string(packing));
 }
