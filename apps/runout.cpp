@@ -68,7 +68,7 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& j) {
 runout::CaseSpec load_case(const std::string& path, nlohmann::json& resolved) {
   const nlohmann::json input = runout::read_json_file(path);
   resolved = runout::resolve_case_json(input);
-  runout::CaseSpec spec = runout::resolve_case(input);
+  runout::CaseSpec spec = runout::case_from_resolved(resolved);
   if (spec.fluid == runout::Fluid::water)
     throw runout::InputError(
         "fluid", "\"water\"",

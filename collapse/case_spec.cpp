@@ -747,8 +747,9 @@ nlohmann::json resolve_case_json(const nlohmann::json& input) {
   return resolved;  // nlohmann::json objects keep keys sorted
 }
 
-CaseSpec resolve_case(const nlohmann::json& input) {
-  const json r = resolve_case_json(input);
+CaseSpec resolve_case(const nlohmann::json& input) { return case_from_resolved(resolve_case_json(input)); }
+
+CaseSpec case_from_resolved(const nlohmann::json& r) {
   CaseSpec s{};
   s.volume_cm3 = r["volume_cm3"];
   s.aspect_ratio = r["aspect_ratio"];

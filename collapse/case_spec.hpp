@@ -91,7 +91,10 @@ struct CaseSpec {
 /// (keys sorted, every parameter present). Throws InputError naming the JSON path and the value.
 nlohmann::json resolve_case_json(const nlohmann::json& input);
 
-/// resolve_case_json + conversion to the typed struct.
+/// The typed case from the output of resolve_case_json (already validated).
+CaseSpec case_from_resolved(const nlohmann::json& resolved);
+
+/// resolve_case_json + case_from_resolved.
 CaseSpec resolve_case(const nlohmann::json& input);
 
 /// Parses a case file; malformed JSON is an InputError naming the file, line and column.

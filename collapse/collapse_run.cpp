@@ -142,11 +142,15 @@ struct Scene {
   double L_box;
 };
 
+/// Top of the deposit before trimming: H_i plus the overfill.
+double overfill_top(const CaseSpec& spec, const CaseGeometry& geo) {
+  return geo.H_i + spec.deposition.overfill_diameters * 2.0 * geo.r_max;
+}
+
 Scene make_scene(const CaseSpec& spec, const CaseGeometry& geo, const DemParameters& dem) {
   Scene sc;
   sc.L_box = spec.domain.length_factor * geo.L_i;
-  const double overfill = spec.deposition.overfill_diameters * 2.0 * geo.r_max;
-  const double y_top = spec.domain.height_factor * (geo.H_i + overfill);
+  const double y_top = spec.domain.height_factor * overfill_top(spec, geo);
   const double pad = 2.0 * geo.r_max;
   sc.box = box_commands(-pad, sc.L_box + pad, -pad, y_top, dem.skin, dem.dt);
   // Grain speeds beyond 10x the free-fall speed from the top of the box are not physical: instability.
@@ -209,7 +213,6 @@ PreparedColumn prepare_column(const CaseSpec& spec, MPI_Comm comm, const std::st
   const Scene sc = make_scene(spec, geo, dem);
   const double g = spec.dem.gravity;
   const double chunk_time = 0.05 * geo.tau_c;
-  const double overfill = spec.deposition.overfill_diameters * 2.0 * geo.r_max;
   int rank = 0;
   MPI_Comm_rank(comm, &rank);
   PreparedColumn col;
@@ -219,10 +222,9 @@ PreparedColumn prepare_column(const CaseSpec& spec, MPI_Comm comm, const std::st
   //    2D packing (~0.84, the paper's value), which a frictional deposit (~0.80) does not.
   std::vector<measure::Disc> kept;
   {
-    // deposit_column trims at its `height`: compaction comes first, so deposit (and trim) at the overfill
-    // top.
+    // Deposited (and trimmed) at the overfill top: the trim to H_i comes after the compaction.
     Rng rng(spec.seed);
-    const auto deposit = deposit_column({geo.L_i, geo.H_i + overfill, 0.0, geo.r_max}, rng,
+    const auto deposit = deposit_column({geo.L_i, overfill_top(spec, geo), geo.r_max}, rng,
                                         [&](Rng& r) { return sample_radius(spec, r); });
     col.deposited = deposit.discs.size();
     LammpsSession lmp(comm, log_path(log_dir, "lammps-deposition.log"));
@@ -238,12 +240,8 @@ PreparedColumn prepare_column(const CaseSpec& spec, MPI_Comm comm, const std::st
                   num(m_mean * spec.deposition.compaction_damping_per_tau_c / geo.tau_c));
     }
     bool needs_setup = true;
-    const long long compaction_steps =
-        std::llround(spec.deposition.compaction_time_tau_c * geo.tau_c / dem.dt);
-    run_steps(lmp, compaction_steps, needs_setup);
-    col.compaction.steps = compaction_steps;
-    col.compaction.time_s = compaction_steps * dem.dt;
-    col.compaction.converged = true;  // fixed duration by design
+    col.compaction_steps = std::llround(spec.deposition.compaction_time_tau_c * geo.tau_c / dem.dt);
+    run_steps(lmp, col.compaction_steps, needs_setup);
     const GrainState s = lmp.gather();
     // Trim to the column height (only rank 0 holds the state: broadcast the kept discs).
     std::vector<double> flat;
@@ -325,6 +323,13 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
                              std::numeric_limits<double>::quiet_NaN(), 0};
   bool aoa_done = false, aoa_from_final = false;
   const double profile_dx = spec.output.profile_dx_diameters * geo.mean_diameter;
+  // Angle of attack of a snapshot's front (docs/METRICS.md), from the free surface of its main mass.
+  auto angle_at = [&](const GrainState& state, const Snapshot& snap) {
+    const Profile p = surface(state, snap.main, profile_dx, snap.t_tau_c, false);
+    return measure::angle_of_attack(p.x, p.h, snap.front.front_x,
+                                    spec.measure.aoa_skip_diameters * geo.mean_diameter,
+                                    spec.measure.aoa_window_diameters * geo.mean_diameter);
+  };
   std::string stop_reason = "t_end";
   double quiet = 0.0, measure_s = 0.0;
   const auto t_run = Clock::now();
@@ -342,10 +347,7 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
       for (double tp : spec.output.profile_times_tau_c)
         if (std::abs(tp - times[k]) < 1e-9) profiles.push_back(surface(s, snap.main, profile_dx, tp, false));
       if (!aoa_done && std::abs(times[k] - spec.measure.aoa_time_tau_c) < 1e-9) {
-        const Profile p = surface(s, snap.main, profile_dx, times[k], false);
-        aoa = measure::angle_of_attack(p.x, p.h, snap.front.front_x,
-                                       spec.measure.aoa_skip_diameters * geo.mean_diameter,
-                                       spec.measure.aoa_window_diameters * geo.mean_diameter);
+        aoa = angle_at(s, snap);
         aoa_done = true;
       }
       const double ke_main = snap.main_mass.translational + snap.main_mass.rotational;
@@ -378,10 +380,7 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
     if (tp > last.t_tau_c + 1e-9 && tp <= spec.t_end_tau_c)
       profiles.push_back(surface(s, last.main, profile_dx, tp, true));
   if (!aoa_done) {
-    const Profile p = surface(s, last.main, profile_dx, last.t_tau_c, true);
-    aoa = measure::angle_of_attack(p.x, p.h, last.front.front_x,
-                                   spec.measure.aoa_skip_diameters * geo.mean_diameter,
-                                   spec.measure.aoa_window_diameters * geo.mean_diameter);
+    aoa = angle_at(s, last);
     aoa_from_final = true;
   }
 
@@ -436,7 +435,7 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   put("wall_time_collapse_s", run_wall_s, "s", "collapse phase (DEM and measurements)");
   put("wall_time_measure_s", measure_s, "s", "measurements and gathers during the collapse");
   put("dem_steps", dem_steps, "1", "DEM steps after gate removal");
-  put("dem_steps_preparation", column.compaction.steps + column.relaxation.steps, "1",
+  put("dem_steps_preparation", column.compaction_steps + column.relaxation.steps, "1",
       "DEM steps of compaction + relaxation");
   put("preparation_converged", column.relaxation.converged, "bool",
       "the relaxation with friction reached its KE threshold before its time limit");

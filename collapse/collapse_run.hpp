@@ -25,9 +25,9 @@ struct RelaxResult {
 /// rest, gravity on. The collapse removes fix `gate`; tests use it to check the column at rest.
 struct PreparedColumn {
   std::unique_ptr<LammpsSession> lmp;
-  std::size_t deposited = 0;  // discs deposited (with overfill)
-  RelaxResult compaction;     // frictionless compaction of the overfilled deposit
-  RelaxResult relaxation;     // relaxation of the trimmed column with friction
+  std::size_t deposited = 0;       // discs deposited (with overfill)
+  long long compaction_steps = 0;  // frictionless compaction of the overfilled deposit (fixed duration)
+  RelaxResult relaxation;          // relaxation of the trimmed column with friction
   double wall_s = 0.0;
   bool next_run_needs_setup = false;
 };

@@ -88,7 +88,7 @@ DepositionResult deposit_column(const DepositionBox& box, Rng& rng,
   DepositionResult result;
   std::vector<measure::Disc> discs;
   ColumnGrid grid(box.width, 2.0 * box.r_max);
-  const double target = box.height + box.overfill;
+  const double target = box.height;
   // Skyline in bins of r_max / 2: deposition stops when the surface is above `target` everywhere.
   // (bins tile [0, width] exactly, so every bin centre can be covered).
   const int nbins = std::max(1, static_cast<int>(std::ceil(box.width / (0.5 * box.r_max))));

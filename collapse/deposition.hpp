@@ -15,10 +15,10 @@
 namespace runout {
 
 struct DepositionBox {
-  double width;     // column between the left wall x = 0 and the gate x = width [m]
-  double height;    // discs reaching above y = height are removed after deposition [m]
-  double overfill;  // deposit until the surface is this far above `height` everywhere [m]
-  double r_max;     // largest radius that `radius` can return [m]
+  double width;   // column between the left wall x = 0 and the gate x = width [m]
+  double height;  // deposit until the surface is above `height` everywhere, then remove discs reaching above
+                  // it [m]
+  double r_max;   // largest radius that `radius` can return [m]
 };
 
 struct DepositionResult {

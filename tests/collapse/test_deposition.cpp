@@ -16,7 +16,7 @@ CaseSpec paper_spec(std::uint32_t seed) {
 DepositionResult deposit(const CaseSpec& spec, double width, double height) {
   Rng rng(spec.seed);
   const CaseGeometry g = case_geometry(spec);
-  return deposit_column({width, height, 0.0, g.r_max}, rng, [&](Rng& r) { return sample_radius(spec, r); });
+  return deposit_column({width, height, g.r_max}, rng, [&](Rng& r) { return sample_radius(spec, r); });
 }
 
 TEST(Deposition, NoOverlapsAndInsideTheBox) {
