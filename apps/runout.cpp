@@ -233,12 +233,12 @@ int bench_dem(const std::string& case_path, double tau_c, bool as_json) {
 /// collapse are timed with the fix's timers (fluid step, mapping, force exchange; DEM = the rest of the wall
 /// time). The lbm-only rate of the same grid and operator (lbmcore's benchmark, no discs) is measured in the
 /// same process, before and after, as the reference.
-int bench_coupled(const std::string& case_path, double tau_c, bool as_json) {
+int bench_coupled(const std::string& case_path, double tau_c, const std::string& column_dir, bool as_json) {
   int ranks = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   runout::CaseSpec spec{};
+  nlohmann::json resolved;
   try {
-    nlohmann::json resolved;
     spec = load_case(case_path, resolved);
     if (spec.fluid != runout::Fluid::water)
       throw runout::InputError("fluid", "\"none\"", "bench coupled needs a submerged case (fluid \"water\")");
@@ -253,7 +253,10 @@ int bench_coupled(const std::string& case_path, double tau_c, bool as_json) {
   auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
   const runout::CaseGeometry geo = runout::case_geometry(spec);
   const auto t_prep = Clock::now();
-  runout::PreparedColumn column = runout::prepare_column(spec, MPI_COMM_WORLD, "");
+  // The preparation is untimed; with --column-dir a rerun loads the prepared column as `simulate` does.
+  runout::PreparedColumn column = runout::obtain_column(
+      spec, MPI_COMM_WORLD, "",
+      {column_dir, column_dir.empty() ? "" : runout::preparation_key(resolved, code_version_for_keys())});
   const double prep_s = since(t_prep);
   runout::CaseSpec no_rest = spec;
   no_rest.water.rest_tau_c = 0.0;
@@ -367,6 +370,9 @@ int main(int argc, char** argv) {
   bench_coupled_cmd->add_option("case", case_path, "case JSON (fluid \"water\")")->required();
   bench_coupled_cmd->add_option("--tau-c", bench_tau_c, "collapse time to time, in tau_c")
       ->check(CLI::PositiveNumber);
+  bench_coupled_cmd->add_option("--column-dir", column_dir,
+                                "share prepared columns as `simulate --column-dir` does (the preparation "
+                                "is not timed; this only saves its minutes on a rerun)");
   bench_coupled_cmd->add_flag("--json", bench_json, "one JSON object");
 
   auto* doc = app.add_subcommand("case-doc",
@@ -404,7 +410,7 @@ int main(int argc, char** argv) {
   if (*bench_dem_cmd || *bench_coupled_cmd) {
     try {
       return *bench_dem_cmd ? bench_dem(case_path, bench_tau_c, bench_json)
-                            : bench_coupled(case_path, bench_tau_c, bench_json);
+                            : bench_coupled(case_path, bench_tau_c, column_dir, bench_json);
     } catch (const std::exception& e) {
       std::cerr << "runout: bench failed: " << e.what() << "\n";
       return kExitFailed;

@@ -219,14 +219,15 @@ Vortices find_vortices(const WetContext& ctx, LammpsSession& lmp, double front_x
   const double rate = std::sqrt(g_red * geo.H_i) / geo.H_i;  // the collapse's rate scale [1/s]
   const double q_min = rate * rate;
   const double min_area_cells = kPi * geo.mean_diameter * geo.mean_diameter / (u.dx() * u.dx());
-  const lbm::PsmField& psm = solver.psm();
+  const std::vector<double> solid = solver.psm().solid_fraction();
   auto at = [&](const std::vector<double>& f, int i, int j) {
     return f[static_cast<std::size_t>(j) * nx + i];
   };
   std::vector<char> vortex(static_cast<std::size_t>(nx) * ny, 0);
   for (int j = 1; j < ny - 1; ++j)
     for (int i = 1; i < nx - 1; ++i) {
-      if (psm.cell_entry(i, j) >= 0) continue;  // cells covered by grains are not fluid
+      if (solid[static_cast<std::size_t>(j) * nx + i] > 0.0)
+        continue;  // cells covered by grains are not fluid
       const double dudx = 0.5 * (at(ux, i + 1, j) - at(ux, i - 1, j)) * inv_dt;
       const double dudy = 0.5 * (at(ux, i, j + 1) - at(ux, i, j - 1)) * inv_dt;
       const double dvdx = 0.5 * (at(uy, i + 1, j) - at(uy, i - 1, j)) * inv_dt;

@@ -138,6 +138,7 @@ void FixLbmPsm::fluid_step() {
     psm.add_disc(k, cx, cy, r, atom->v[i][0] * to_lattice_v, atom->v[i][1] * to_lattice_v,
                  atom->omega[i][2] * u.dt());
   }
+  psm.finalize();  // merge and order the covered cells here, so that the mapping timer holds all of it
   timers_.mapping_s += since(t0);
 
   // 2. The fluid step; a scan every `check` steps for the largest lattice speed (lbmcore's own check

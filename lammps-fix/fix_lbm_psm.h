@@ -43,7 +43,7 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   };
   /// Wall time spent in each part of the coupled step since the fix was created.
   struct Timers {
-    double mapping_s = 0.0;   // PsmField::clear + add_disc
+    double mapping_s = 0.0;   // PsmField::clear + add_disc + finalize
     double fluid_s = 0.0;     // Solver::step
     double exchange_s = 0.0;  // loads to tags, and adding them to the atoms every DEM step
     long fluid_steps = 0;

@@ -202,6 +202,7 @@ BenchmarkResult benchmark_lbm(const BenchmarkConfig& bc) {
       for (std::size_t k = 0; k < discs.size(); ++k) {
         f.add_disc(static_cast<int>(k), discs[k][0] + 1e-3 * n, discs[k][1], bc.psm_radius, 0.01, 0.0, 1e-3);
       }
+      f.finalize();
     }
     const double t1 = now();
     s.step();
@@ -409,10 +410,8 @@ KernelCost kernel_cost(Operator op, bool les, bool forced, Precision precision, 
   const double pop_bytes = single ? sizeof(float) : sizeof(double);
   // 9 populations read + 9 written; the write-allocate read of the destination without streaming stores.
   const double base_bytes = d2q9::kQ * pop_bytes * (nontemporal ? 2.0 : 3.0);
-  // A covered cell's record (PsmField::Cell) is read, its force (2 doubles) written back, and its entry in
-  // the sorted order (index, entry) read.
-  c.psm_extra_bytes = static_cast<double>(sizeof(PsmField::Cell)) + 2.0 * sizeof(double) +
-                      sizeof(std::uint64_t) + sizeof(std::uint32_t);
+  // A covered cell's record (PsmField::Cell, in grid order) is read and its force (2 doubles) written back.
+  c.psm_extra_bytes = static_cast<double>(sizeof(PsmField::Cell)) + 2.0 * sizeof(double);
   c.flops_per_update = c.collision_flops + shift + covered_fraction * c.psm_extra_flops;
   c.bytes_per_update = base_bytes + covered_fraction * c.psm_extra_bytes;
   return c;

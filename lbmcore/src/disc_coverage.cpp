@@ -56,43 +56,56 @@ double circle_rectangle_area(double cx, double cy, double r, double x0, double y
   return std::max(0.0, area);
 }
 
+void DiscRaster::reset(double cx, double cy, double r) {
+  cx_ = cx;
+  cy_ = cy;
+  r_ = std::max(0.0, r);
+  r2_ = r_ * r_;
+  quarter_ = half_chord_primitive(r_, r_);
+  i0_ = static_cast<int>(std::floor(cx - r_));
+  i1_ = static_cast<int>(std::floor(cx + r_));
+  j0_ = static_cast<int>(std::floor(cy - r_));
+  j1_ = static_cast<int>(std::floor(cy + r_));
+  if (r_ <= 0.0) {
+    i1_ = i0_ - 1;
+    j1_ = j0_ - 1;
+    return;
+  }
+  columns_.resize(static_cast<std::size_t>(i1_ - i0_ + 2));
+  rows_.resize(static_cast<std::size_t>(j1_ - j0_ + 2));
+  for (int i = i0_; i <= i1_ + 1; ++i) {
+    const double x = std::clamp(i - cx, -r_, r_);
+    columns_[static_cast<std::size_t>(i - i0_)] = {x, half_chord_primitive(x, r_)};
+  }
+  for (int j = j0_; j <= j1_ + 1; ++j) {
+    const double y = std::clamp(j - cy, -r_, r_);
+    const double xb = std::sqrt(std::max(0.0, r2_ - y * y));
+    rows_[static_cast<std::size_t>(j - j0_)] = {y, xb, half_chord_primitive(xb, r_)};
+  }
+}
+
 std::vector<CellCoverage> disc_coverage(double cx, double cy, double r, int nx, int ny, bool periodic_x,
                                         bool periodic_y, double min_fraction) {
   std::vector<CellCoverage> out;
   if (r <= 0.0 || nx <= 0 || ny <= 0) return out;
-  const int i0 = static_cast<int>(std::floor(cx - r)), i1 = static_cast<int>(std::floor(cx + r));
-  const int j0 = static_cast<int>(std::floor(cy - r)), j1 = static_cast<int>(std::floor(cy + r));
-  out.reserve(static_cast<std::size_t>((i1 - i0 + 1) * (j1 - j0 + 1)));
-  for (int j = j0; j <= j1; ++j) {
+  DiscRaster disc;
+  disc.reset(cx, cy, r);
+  for (int j = disc.j_begin(); j <= disc.j_end(); ++j) {
     int jj = j;
     if (periodic_y) {
       jj = ((j % ny) + ny) % ny;
     } else if (j < 0 || j >= ny) {
       continue;
     }
-    for (int i = i0; i <= i1; ++i) {
+    disc.row(j, min_fraction, [&](int i, double fraction) {
       int ii = i;
       if (periodic_x) {
         ii = ((i % nx) + nx) % nx;
       } else if (i < 0 || i >= nx) {
-        continue;
+        return;
       }
-      // Shortcuts (most cells of a disc): all four corners inside -> fully covered; nearest point of the cell
-      // farther than r -> not covered. Only the cells cut by the circle need the exact area.
-      const double dx0 = i - cx, dx1 = i + 1.0 - cx, dy0 = j - cy, dy1 = j + 1.0 - cy;
-      const double fx = std::max(dx0 * dx0, dx1 * dx1), fy = std::max(dy0 * dy0, dy1 * dy1);
-      const double nx_ = dx0 > 0 ? dx0 : (dx1 < 0 ? dx1 : 0.0), ny_ = dy0 > 0 ? dy0 : (dy1 < 0 ? dy1 : 0.0);
-      const double r2 = r * r;
-      double frac;
-      if (fx + fy <= r2) {
-        frac = 1.0;
-      } else if (nx_ * nx_ + ny_ * ny_ >= r2) {
-        continue;
-      } else {
-        frac = circle_rectangle_area(cx, cy, r, i, j, i + 1.0, j + 1.0);
-      }
-      if (frac > min_fraction) out.push_back({ii, jj, std::min(1.0, frac)});
-    }
+      out.push_back({ii, jj, fraction});
+    });
   }
   return out;
 }

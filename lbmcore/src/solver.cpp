@@ -368,46 +368,15 @@ template <class T>
   }
 }
 
-// B and the eps-weighted solid velocity of a covered cell (at most two owners).
+// B and the solid velocity of a covered cell (the owners' velocities are weighted in PsmField::finalize).
 inline void psm_cell_parameters(const PsmField::Cell& c, PsmWeighting w, double tau, double& b, double& usx,
                                 double& usy) {
   b = psm_weight(w, c.eps, tau);
-  usx = usy = 0.0;
-  double esum = 0.0;
-  for (const PsmField::Owner& o : c.owner) {
-    if (o.particle < 0) continue;
-    usx += o.eps * o.usx;
-    usy += o.eps * o.usy;
-    esum += o.eps;
-  }
-  if (esum > 0.0) {
-    usx /= esum;
-    usy /= esum;
-  }
+  usx = c.usx;
+  usy = c.usy;
 }
 
 }  // namespace
-
-// Covered cells in grid-index order (counting sort by row, then by column within each row): the fused bulk
-// pass walks them alongside its cells, and the boundary-aware PSM pass visits them in memory order (each
-// gathers 27 cache lines from 9 population arrays; row-major order keeps those lines and their TLB entries
-// hot).
-void Solver::order_psm_cells() {
-  const auto& cells = psm_->cells();
-  const int ny = cfg_.ny;
-  psm_row_start_.assign(static_cast<std::size_t>(ny) + 1, 0);
-  for (const PsmField::Cell& c : cells) ++psm_row_start_[c.j + 1];
-  for (int j = 0; j < ny; ++j) psm_row_start_[j + 1] += psm_row_start_[j];
-  psm_order_.resize(cells.size());
-  std::vector<std::uint32_t> fill(psm_row_start_.begin(), psm_row_start_.end() - 1);
-  for (std::size_t k = 0; k < cells.size(); ++k) {
-    psm_order_[fill[cells[k].j]++] = {static_cast<std::uint64_t>(index(cells[k].i, cells[k].j)),
-                                      static_cast<std::uint32_t>(k)};
-  }
-  for (int j = 0; j < ny; ++j) {
-    std::sort(psm_order_.begin() + psm_row_start_[j], psm_order_.begin() + psm_row_start_[j + 1]);
-  }
-}
 
 // Bulk cells: pull the 9 incoming populations f_q(x) <- f_q*(x - c_q), add the force, collide, store. Row
 // runs are processed in vectors of 8 cells (simd::VecD; the collision operators are written for a generic
@@ -431,10 +400,11 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
   const double* cfy = cell_fy_.data();
   const long nruns = static_cast<long>(runs_.size());
   const bool nt = nontemporal_ && LBMCORE_HAVE_SSE2;
-  const bool with_psm = psm_ && !psm_order_.empty();
+  // Covered cells come sorted by grid index with per-row offsets (PsmField::finalize), so each row run
+  // walks its own slice alongside its cells.
+  const bool with_psm = psm_ && !psm_->cells().empty();
   PsmField::Cell* cells = with_psm ? psm_->cells().data() : nullptr;
-  const auto* order = psm_order_.data();
-  const std::uint32_t* row_start = psm_row_start_.data();
+  const std::uint32_t* row_start = with_psm ? psm_->row_start().data() : nullptr;
   const PsmWeighting weighting = with_psm ? psm_->weighting() : PsmWeighting::kNobleTorczynski;
   const double tau = cfg_.collision.tau;
   std::ptrdiff_t off[kQ];
@@ -474,15 +444,15 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
       const std::size_t row = static_cast<std::size_t>(run.j) * nx;
       std::size_t a = row + run.i0;
       const std::size_t e = row + run.i1 + 1;
-      // Covered cells of this row at or after a (psm_order_ is sorted by index).
+      // Covered cells of this row at or after a (sorted by index).
       std::size_t pk = 0, pend = 0;
       if (with_psm) {
         pk = row_start[run.j];
         pend = row_start[run.j + 1];
-        while (pk < pend && order[pk].first < a) ++pk;
+        while (pk < pend && row + cells[pk].i < a) ++pk;
       }
       const auto next_psm = [&](std::size_t idx) -> PsmField::Cell* {
-        if (pk < pend && order[pk].first == idx) return &cells[order[pk++].second];
+        if (pk < pend && row + cells[pk].i == idx) return &cells[pk++];
         return nullptr;
       };
       // Pull and collide the 8 cells from v on (PSM-covered lanes included) into f.
@@ -494,14 +464,14 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
           fx += vload(cfx + v);
           fy += vload(cfy + v);
         }
-        if (pk < pend && order[pk].first < v + kL) {
+        if (pk < pend && row + cells[pk].i < v + kL) {
           // Covered cells in this vector: collide all lanes both ways and keep the PSM result where covered.
           alignas(64) double b[kL] = {}, usx[kL] = {}, usy[kL] = {};
           alignas(64) long long covered[kL] = {};
           PsmField::Cell* lane_cell[kL] = {};
-          for (; pk < pend && order[pk].first < v + kL; ++pk) {
-            const int l = static_cast<int>(order[pk].first - v);
-            lane_cell[l] = &cells[order[pk].second];
+          for (; pk < pend && row + cells[pk].i < v + kL; ++pk) {
+            const int l = static_cast<int>(row + cells[pk].i - v);
+            lane_cell[l] = &cells[pk];
             covered[l] = -1;
             psm_cell_parameters(*lane_cell[l], weighting, tau, b[l], usx[l], usy[l]);
           }
@@ -736,22 +706,23 @@ void Solver::generic_kernel(const Op& op, const T* src, T* dst) {
 
 // Partially saturated cells (Noble & Torczynski 1998) that the bulk pass did not take (next to boundaries or
 // obstacles): recompute them from the same source grid and overwrite what the generic kernel wrote there.
-// Cost is proportional to these cells only.
+// Walks the boundary-aware cells (generic_, a few rows and columns) and finds their coverage by binary
+// search, so the cost is proportional to those cells, not to the covered ones. Covered cells on bounce-back
+// obstacle cells keep the zero force PsmField::finalize gives them.
 template <class Op, class T>
 void Solver::psm_kernel(const Op& op, const T* src, T* dst) {
   auto& cells = psm_->cells();
-  const long nc = static_cast<long>(cells.size());
+  const long ng = static_cast<long>(generic_.size());
   const double tau = cfg_.collision.tau;
   const PsmWeighting w = psm_->weighting();
+  const int nx = cfg_.nx;
 #pragma omp parallel for schedule(static)
-  for (long k = 0; k < nc; ++k) {
-    PsmField::Cell& c = cells[psm_order_[k].second];
-    const std::size_t idx = index(c.i, c.j);
-    if (bulk_[idx]) continue;  // done by the fused bulk pass
-    if (solid_[idx] >= 0) {
-      c.fx = c.fy = 0.0;
-      continue;
-    }
+  for (long k = 0; k < ng; ++k) {
+    const auto idx = static_cast<std::size_t>(generic_[static_cast<std::size_t>(k)]);
+    const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
+    const int e = psm_->cell_entry(i, j);
+    if (e < 0) continue;
+    PsmField::Cell& c = cells[static_cast<std::size_t>(e)];
     double f[kQ];
     gather(src, c.i, c.j, f, nullptr);
     double b, usx, usy, px, py;
@@ -766,12 +737,8 @@ void Solver::psm_kernel(const Op& op, const T* src, T* dst) {
 
 template <class Op, class T>
 void Solver::step_with_storage(const Op& op, const T* src, T* dst) {
+  if (psm_) psm_->finalize();  // a no-op when the caller finalized the mapping (and timed it as mapping)
   const bool with_psm = psm_ && !psm_->cells().empty();
-  if (with_psm) {
-    order_psm_cells();
-  } else {
-    psm_order_.clear();
-  }
   if (!cell_fx_.empty()) {
     bulk_kernel<Op, true, true>(op, src, dst);
   } else if (cfg_.force_x != 0.0 || cfg_.force_y != 0.0) {

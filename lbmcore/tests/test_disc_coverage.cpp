@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 
 #include "lbmcore/disc_coverage.hpp"
 
@@ -67,4 +69,36 @@ TEST(DiscCoverage, PeriodicWrapKeepsArea) {
   double clipped = 0;
   for (const auto& c : lbm::disc_coverage(0.0, 10.0, r, 32, 32)) clipped += c.fraction;
   EXPECT_NEAR(clipped, 0.5 * M_PI * r * r, 1e-11);
+}
+
+TEST(DiscCoverage, RasterAgreesWithCircleRectangleAreaCellByCell) {
+  // The per-step mapping uses the corner-area form (DiscRaster); it must give circle_rectangle_area's
+  // fractions to round-off, for every cell of the bounding box (no cell missed or invented), over random
+  // centres and the radii of the paper's grains on its grid (4-7.2 cells) and beyond.
+  std::uint64_t state = 12345;
+  const auto uniform = [&state]() {  // splitmix64 -> [0, 1)
+    state += 0x9e3779b97f4a7c15ull;
+    std::uint64_t z = state;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  double worst = 0.0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const double r = trial < 4 ? 0.3 + trial : 0.2 + 12.0 * uniform();
+    const double cx = 20.0 + uniform(), cy = 20.0 + uniform();
+    const auto cells = lbm::disc_coverage(cx, cy, r, 64, 64);
+    std::size_t k = 0;
+    for (int j = 0; j < 64; ++j) {
+      for (int i = 0; i < 64; ++i) {
+        const double exact = lbm::circle_rectangle_area(cx, cy, r, i, j, i + 1.0, j + 1.0);
+        double got = 0.0;
+        if (k < cells.size() && cells[k].i == i && cells[k].j == j) got = cells[k++].fraction;
+        worst = std::max(worst, std::fabs(got - exact));
+      }
+    }
+    EXPECT_EQ(k, cells.size()) << "cells not in row-major order or outside the grid, r = " << r;
+  }
+  std::printf("[disc raster] largest |fraction - circle_rectangle_area| over 400 discs: %.2e\n", worst);
+  EXPECT_LT(worst, 1e-12);
 }

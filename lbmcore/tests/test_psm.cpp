@@ -219,3 +219,69 @@ TEST(Psm, SteadyMovingDiscMatchesFixedDiscAtLowRe) {
     EXPECT_NEAR(moving.drag / fixed.drag, 1.0, 0.03) << "tau " << k.tau;
   }
 }
+
+TEST(Psm, FieldMergesSharedCellsAndKeepsGridOrder) {
+  // Two overlapping discs and one wrapping around both periodic edges: the covered cells come in grid order
+  // with row offsets, a shared cell holds both owners with fractions adding (capped at 1) and the force
+  // split in proportion, cell_entry finds every cell, solid_fraction sums to the covered area, and every
+  // cell's solid velocity is the fraction-weighted rigid-body velocity of its owners.
+  lbm::PsmField field(40, 32, true, true, lbm::PsmWeighting::kNobleTorczynski);
+  const double discs[3][6] = {{12.3, 15.1, 5.2, 0.01, -0.005, 0.002},
+                              {21.9, 16.0, 4.6, -0.01, 0.0, -0.001},
+                              {38.5, 2.0, 3.0, 0.0, 0.0, 0.0}};
+  for (int round = 0; round < 2; ++round) {  // the second round reuses the field's buffers
+    field.clear();
+    for (int p = 0; p < 3; ++p) {
+      const double* d = discs[p];
+      field.add_disc(p, d[0] + 0.1 * round, d[1], d[2], d[3], d[4], d[5]);
+    }
+    EXPECT_FALSE(field.finalized());
+    EXPECT_THROW(static_cast<const lbm::PsmField&>(field).cells(), std::logic_error);
+    field.finalize();
+    const auto& cells = static_cast<const lbm::PsmField&>(field).cells();
+    const auto& rows = field.row_start();
+    ASSERT_EQ(rows.size(), 33u);
+    EXPECT_EQ(rows.back(), cells.size());
+    double per_disc[3] = {0, 0, 0}, total = 0.0;
+    int shared = 0;
+    for (std::size_t k = 0; k < cells.size(); ++k) {
+      const auto& c = cells[k];
+      if (k > 0) {
+        EXPECT_LT(cells[k - 1].j * 40 + cells[k - 1].i, c.j * 40 + c.i);
+      }
+      EXPECT_GE(k, rows[c.j]);
+      EXPECT_LT(k, rows[c.j + 1]);
+      EXPECT_EQ(field.cell_entry(c.i, c.j), static_cast<int>(k));
+      total += c.eps;
+      // Each owner's own fraction, recomputed independently.
+      double eps[2] = {0, 0}, ux = 0, uy = 0;
+      for (int o = 0; o < 2; ++o) {
+        if (c.particle[o] < 0) continue;
+        const double* d = discs[c.particle[o]];
+        const double cx = d[0] + 0.1 * round;
+        for (const auto& cov : lbm::disc_coverage(cx, d[1], d[2], 40, 32, true, true)) {
+          if (cov.i == c.i && cov.j == c.j) eps[o] = cov.fraction;
+        }
+        per_disc[c.particle[o]] += eps[o];
+        double rx = c.i + 0.5 - cx, ry = c.j + 0.5 - d[1];
+        rx -= 40 * std::round(rx / 40);
+        ry -= 32 * std::round(ry / 32);
+        ux += eps[o] * (d[3] - d[5] * ry);
+        uy += eps[o] * (d[4] + d[5] * rx);
+      }
+      if (c.particle[1] >= 0) {
+        ++shared;
+        EXPECT_NEAR(c.share0, eps[0] / (eps[0] + eps[1]), 1e-14);
+      }
+      EXPECT_NEAR(c.eps, std::min(1.0, eps[0] + eps[1]), 1e-14);
+      EXPECT_NEAR(c.usx, ux / (eps[0] + eps[1]), 1e-15);
+      EXPECT_NEAR(c.usy, uy / (eps[0] + eps[1]), 1e-15);
+    }
+    EXPECT_GT(shared, 0);  // the two discs overlap
+    for (int p = 0; p < 3; ++p) EXPECT_NEAR(per_disc[p], M_PI * discs[p][2] * discs[p][2], 1e-11) << p;
+    double dense = 0.0;
+    for (double e : field.solid_fraction()) dense += e;
+    EXPECT_NEAR(dense, total, 1e-11);
+    EXPECT_EQ(field.cell_entry(30, 30), -1);  // far from every disc
+  }
+}

@@ -7,9 +7,15 @@
 // and the force on the solid is minus the momentum B Omega^s gives the fluid (NT 1998, Eq. 11).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "lbmcore/disc_coverage.hpp"
 
 namespace runout::lbm {
 
@@ -25,7 +31,12 @@ enum class PsmWeighting {
 };
 
 std::string to_string(PsmWeighting w);
-double psm_weight(PsmWeighting w, double eps, double tau);
+/// B(eps, tau) of the chosen weighting (inline: the fused kernel evaluates it per covered cell).
+inline double psm_weight(PsmWeighting w, double eps, double tau) {
+  if (w == PsmWeighting::kLinear) return eps;
+  const double t = tau - 0.5;
+  return eps * t / ((1.0 - eps) + t);
+}
 
 /// Hydrodynamic load on one particle (lattice units: force per unit depth, torque about its centre).
 struct ParticleLoad {
@@ -37,51 +48,127 @@ struct ParticleLoad {
 /// Solid coverage of the grid for one step. Particles are dense indices 0..n-1 chosen by the caller (a
 /// coupling maps its own ids, e.g. LAMMPS atom tags, to these). A cell can be shared by at most two particles
 /// (contacts); their fractions add (capped at 1) and the cell's force is split in proportion.
+///
+/// Per step: clear(), add_disc() for every particle, finalize() (Solver::step calls it when the caller has
+/// not). add_disc only records the disc; finalize() sweeps the grid row by row: each row takes the discs
+/// that span it (a disc-row incidence list), accumulates their exact fractions into a row buffer, and emits
+/// the row's covered cells in column order, which is the order the fused stream-collide pass walks them in.
+/// Nothing of the size of the grid is touched and no list of all (disc, cell) pairs is built: the cost is
+/// the covered cells' arithmetic and one write of each cell record (issue 5: the mapping must cost little
+/// next to the fluid step).
 class PsmField {
  public:
-  struct Owner {
-    std::int32_t particle = -1;
-    double eps = 0.0;
-    double usx = 0.0;
-    double usy = 0.0;
+  /// A covered cell: one 64-byte cache line (aligned, so finalize() can write it with one streaming store).
+  /// finalize() sets every field; there are no default member initialisers, so that appending a record
+  /// does not write it first (see CellVector).
+  struct alignas(64) Cell {
+    int i;
+    int j;
+    double eps;  ///< total solid fraction, <= 1
+    /// Solid velocity at the cell centre: the owners' rigid-body velocities v + omega x r, weighted by their
+    /// fractions.
+    double usx;
+    double usy;
+    std::int32_t particle[2];  ///< owners (particle[1] = -1 when one disc covers the cell)
+    double share0;             ///< owner 0's share of the cell's force, eps_0 / (eps_0 + eps_1)
+    double fx;                 ///< hydrodynamic force on the solid in this cell, last step
+    double fy;
   };
-  struct Cell {
-    int i = 0;
-    int j = 0;
-    double eps = 0.0;  ///< total solid fraction, <= 1
-    Owner owner[2];
-    double fx = 0.0;  ///< hydrodynamic force on the solid in this cell, last step
-    double fy = 0.0;
+  /// Default-initialising allocator: emplace_back() leaves the new record unwritten.
+  template <class T>
+  struct DefaultInitAllocator : std::allocator<T> {
+    template <class U>
+    struct rebind {
+      using other = DefaultInitAllocator<U>;
+    };
+    DefaultInitAllocator() = default;
+    template <class U>
+    DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+    template <class U>
+    void construct(U* p) noexcept {
+      ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args) {
+      ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
   };
+  using CellVector = std::vector<Cell, DefaultInitAllocator<Cell>>;
 
   PsmField(int nx, int ny, bool periodic_x, bool periodic_y, PsmWeighting weighting);
 
-  /// Forget all coverage (cost proportional to the number of covered cells).
+  /// Forget all coverage.
   void clear();
   /// Adds a disc of radius r (already multiplied by the hydrodynamic radius factor) centred at (cx, cy),
   /// moving with (vx, vy) and angular velocity omega; cell (i, j) spans [i, i+1] x [j, j+1] (lattice units).
   /// The solid velocity of a cell is the rigid-body velocity at the cell centre, v + omega x r.
   void add_disc(int particle, double cx, double cy, double r, double vx, double vy, double omega);
+  /// Builds the covered cells from the discs added since clear() (no-op when nothing was added since the
+  /// last call).
+  void finalize();
+  bool finalized() const { return finalized_; }
 
   PsmWeighting weighting() const { return weighting_; }
   void set_weighting(PsmWeighting w) { weighting_ = w; }
-  const std::vector<Cell>& cells() const { return cells_; }
-  std::vector<Cell>& cells() { return cells_; }
-  /// Covered-cell index for a grid cell, or -1.
-  int cell_entry(int i, int j) const { return entry_[static_cast<std::size_t>(j) * nx_ + i]; }
+  /// Covered cells sorted by grid index (finalized first).
+  CellVector& cells() {
+    finalize();
+    return cells_;
+  }
+  /// The same, read-only; throws std::logic_error when discs were added after the last finalize().
+  const CellVector& cells() const;
+  /// cells()[row_start()[j] .. row_start()[j + 1]) are the covered cells of row j (ny + 1 entries).
+  const std::vector<std::uint32_t>& row_start() const;
+  /// Covered-cell index for a grid cell, or -1 (binary search in its row).
+  int cell_entry(int i, int j) const;
+  /// Total solid fraction of every grid cell (nx * ny, row-major j * nx + i; 0 where uncovered).
+  std::vector<double> solid_fraction() const;
   /// Per-particle loads of the last step (index = particle). Filled by Solver::step().
   const std::vector<ParticleLoad>& loads() const { return loads_; }
   /// Sums the per-cell forces of the last step into per-particle force and torque.
   void accumulate_loads();
-  std::size_t num_particles() const { return centres_.size() / 2; }
+  std::size_t num_particles() const { return state_.size(); }
 
  private:
+  struct Particle {
+    double cx = 0.0, cy = 0.0, vx = 0.0, vy = 0.0, omega = 0.0;
+  };
+  struct Disc {
+    std::int32_t particle;
+    DiscRaster raster;
+  };
+  struct Incidence {  // disc d spans row j (unwrapped; the bucket is the wrapped row)
+    std::int32_t disc;
+    std::int32_t j;
+  };
+  struct RowAccumulator {  // one column of the row being swept
+    std::int32_t particle[2] = {-1, -1};
+    double eps[2] = {0.0, 0.0};
+  };
+  void require_finalized(const char* what) const;
+  /// Rigid-body velocity of particle p at the centre of cell (i, j), minimum image on periodic axes.
+  void solid_velocity(std::int32_t p, int i, int j, double& ux, double& uy) const {
+    const Particle& s = state_[static_cast<std::size_t>(p)];
+    double rx = i + 0.5 - s.cx, ry = j + 0.5 - s.cy;
+    if (periodic_x_) rx -= nx_ * std::round(rx / nx_);
+    if (periodic_y_) ry -= ny_ * std::round(ry / ny_);
+    ux = s.vx - s.omega * ry;
+    uy = s.vy + s.omega * rx;
+  }
+
   int nx_, ny_;
   bool periodic_x_, periodic_y_;
   PsmWeighting weighting_;
-  std::vector<Cell> cells_;
-  std::vector<int> entry_;       // nx * ny, -1 where uncovered
-  std::vector<double> centres_;  // 2 per particle, for torques
+  bool finalized_ = true;
+  std::vector<Disc> discs_;  // added since clear(); rasters keep their capacity across steps
+  std::size_t num_discs_ = 0;
+  std::vector<Incidence> incidence_;            // bucketed by row (scratch)
+  std::vector<std::uint32_t> incidence_start_;  // ny + 1 (scratch)
+  std::vector<RowAccumulator> row_;             // nx, empty outside the sweep of a row
+  CellVector cells_;
+  std::size_t cells_capacity_hint_ = 0;   // the last step's count and a margin
+  std::vector<std::uint32_t> row_start_;  // ny + 1
+  std::vector<Particle> state_;
   std::vector<ParticleLoad> loads_;
 };
 

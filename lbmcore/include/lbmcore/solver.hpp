@@ -162,8 +162,6 @@ class Solver {
   void generic_kernel(const Op& op, const T* src, T* dst);
   template <class Op, class T>
   void psm_kernel(const Op& op, const T* src, T* dst);
-  /// Sorts the PSM-covered cells by grid index (psm_order_) for the fused bulk pass.
-  void order_psm_cells();
   /// Pulls the 9 incoming populations of cell (i, j) applying the boundary rules; adds momentum exchange with
   /// obstacles to obs (2 per obstacle id) when obs is not null. Applies Zou-He on the boundary node rows.
   template <class T>
@@ -193,8 +191,6 @@ class Solver {
   // Fraction q in (0, 1] of the link from a fluid cell (key idx * 9 + p, p pointing into the obstacle) to the
   // wall, for interpolated bounce-back. Sparse: only cut links of curved obstacles.
   std::unordered_map<std::size_t, double> link_q_;
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> psm_order_;  // (cell index, entry), sorted, scratch
-  std::vector<std::uint32_t> psm_row_start_;                        // counting sort by row, scratch
 };
 
 }  // namespace runout::lbm
