@@ -22,6 +22,7 @@ struct SyntheticRun {
   std::string code_commit = "current0commit";
   std::map<std::string, double> metrics;
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> series;  // name -> (t, value)
+  std::map<double, std::pair<std::vector<double>, std::vector<double>>> profiles;     // t_tau_c -> (x_m, h_m)
 };
 
 class SyntheticDatabase {
@@ -73,6 +74,13 @@ class SyntheticDatabase {
           auto q = connection_.prepare(
               "INSERT INTO series (run_id, name, t_tau_c, value) VALUES (?1, ?2, ?3, ?4)");
           q.bind(1, id).bind(2, column).bind(3, curve.first[k]).bind(4, curve.second[k]);
+          q.run();
+        }
+      for (const auto& [t, outline] : r.profiles)
+        for (std::size_t k = 0; k < outline.first.size(); ++k) {
+          auto q = connection_.prepare(
+              "INSERT INTO profiles (run_id, t_tau_c, x_m, from_final_state, h_m) VALUES (?1, ?2, ?3, 0, ?4)");
+          q.bind(1, id).bind(2, t).bind(3, outline.first[k]).bind(4, outline.second[k]);
           q.run();
         }
     }

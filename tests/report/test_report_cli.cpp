@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -244,6 +246,21 @@ TEST_F(ReportCli, TexIsBalancedAndRowsMatchTheirColumns) {
   }
 }
 
+/// Every figure of report/figures.py: a whole PNG each, and no temporary file left beside them.
+void expect_all_figures(const fs::path& out) {
+  for (const char* f : {"fig3a_runout_evolution.png", "fig4a_ke_evolution.png", "fig3b_runout_final.png",
+                        "fig4b_ke_total.png", "fig_table1_aoa.png", "fig5_pore_pressure.png", "fig6_froude.png",
+                        "fig7_profiles.png"}) {
+    const std::string png = read(out / f);
+    ASSERT_GT(png.size(), 1000u) << f;
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
+    EXPECT_NE(png.find("IEND"), std::string::npos) << f;
+  }
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left a temporary file";
+}
+
+// The design study has no pore pressure, Froude series or profiles: figures 5-7 are written with a note.
 TEST_F(ReportCli, OutWritesTablesAndPngFigures) {
   const fs::path db = database({{"design", design_runs()}});
   const fs::path out = dir_ / "report";
@@ -254,15 +271,50 @@ TEST_F(ReportCli, OutWritesTablesAndPngFigures) {
   for (const char* f : {"report.md", "report.csv", "report.tex"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   if (!have_matplotlib) GTEST_SKIP() << "matplotlib absent (" << why << "): figures not checked";
-  for (const char* f : {"fig3a_runout_evolution.png", "fig4a_ke_evolution.png", "fig3b_runout_final.png",
-                        "fig4b_ke_total.png", "fig_table1_aoa.png"}) {
-    const std::string png = read(out / f);
-    ASSERT_GT(png.size(), 1000u) << f;
-    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
-    EXPECT_NE(png.find("IEND"), std::string::npos) << f;
+  expect_all_figures(out);
+  EXPECT_EQ(r.out.find("Traceback"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("Warning"), std::string::npos) << r.out;
+}
+
+// Figures 5-7 from their data: pore pressure and Froude series of the submerged runs, the outlines of every
+// run at 10,000 cm3 (the volume Fig. 7 picks) with L_i and H_i to normalise them.
+TEST_F(ReportCli, OutDrawsPorePressureFroudeAndProfileFiguresFromTheirData) {
+  auto runs = design_runs();
+  for (auto& r : runs) {
+    const double k = r.volume_cm3 / 10000.0;
+    const double L_i = 0.2236 * std::sqrt(k), H_i = 0.2 * L_i;
+    r.metrics["L_i"] = L_i;
+    r.metrics["H_i"] = H_i;
+    if (r.fluid == "water") {
+      r.metrics["pore_pressure_norm_tau_c"] = runout::report::testing::seeded(-0.3 + 0.05 * k, 0.02, r.seed);
+      std::vector<double> t, fr;
+      for (int i = 0; i <= 24; ++i) {
+        t.push_back(0.5 * i);
+        fr.push_back(0.2 * k * t.back() * std::exp(1.0 - t.back() / 3.0) / 3.0);  // peak 0.2 k at 3 tau_c
+      }
+      r.series["froude"] = {t, fr};
+    }
+    if (r.volume_cm3 == 10000.0)
+      for (const double time : {0.0, 1.0, 3.0, 9.0}) {
+        std::vector<double> x, h;
+        const double front = L_i * (1.0 + 0.03 * time);
+        for (int i = 0; i <= 50; ++i) {
+          x.push_back(front * i / 50.0);
+          h.push_back(H_i * std::max(0.0, 1.0 - 0.04 * time * x.back() / L_i));
+        }
+        r.profiles[time] = {x, h};
+      }
   }
-  for (const auto& e : fs::directory_iterator(out))
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left a temporary file";
+  const fs::path db = database({{"design", runs}});
+  const fs::path out = dir_ / "report";
+  const Result r = run("report --db " + db.string() + " --out " + out.string());
+  std::string why;
+  if (runout::report::find_python_with_matplotlib(why).empty())
+    GTEST_SKIP() << "matplotlib absent (" << why << "): figures not checked";
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  expect_all_figures(out);
+  EXPECT_EQ(r.out.find("Traceback"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("Warning"), std::string::npos) << r.out;
 }
 
 }  // namespace
