@@ -456,7 +456,7 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
         return nullptr;
       };
       // Pull and collide the 8 cells from v on (PSM-covered lanes included) into f.
-      const auto collide_vector = [&](std::size_t v, VecD* f) {
+      const auto collide_vector = [&](std::size_t v, VecD* f) __attribute__((always_inline)) {
 #pragma GCC unroll 9
         for (int q = 0; q < kQ; ++q) f[q] = load_vec(src + v + off[q], q);
         VecD fx = vbroadcast(fx0), fy = vbroadcast(fy0);
