@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "lbmcore/aligned_allocator.hpp"
 #include "lbmcore/disc_coverage.hpp"
 
 namespace runout::lbm {
@@ -74,9 +75,10 @@ class PsmField {
     double fx;                 ///< hydrodynamic force on the solid in this cell, last step
     double fy;
   };
-  /// Default-initialising allocator: emplace_back() leaves the new record unwritten.
+  /// Default-initialising allocator: emplace_back() leaves the new record unwritten. Aligned and on huge
+  /// pages like the population arrays (~40 MB of records per step on the paper's grid).
   template <class T>
-  struct DefaultInitAllocator : std::allocator<T> {
+  struct DefaultInitAllocator : CacheAlignedAllocator<T> {
     template <class U>
     struct rebind {
       using other = DefaultInitAllocator<U>;
