@@ -42,6 +42,19 @@ template <class V>
   return {rho, jx, jy};  // momentum, not yet divided by rho
 }
 
+/// Density and velocity with half the force (Guo et al. 2002, Eq. 19) for a generic number type: the first
+/// part of every operator's collision (without force, kForce = false, the force arguments are ignored).
+template <bool kForce, class V>
+[[gnu::always_inline]] inline MomentsOf<V> velocity_of(const V* f, V fx, V fy) {
+  const MomentsOf<V> j = moments_of(f);
+  const V inv = simd::splat<V>(1.0) / j.rho;
+  if constexpr (kForce) {
+    return {j.rho, (j.ux + 0.5 * fx) * inv, (j.uy + 0.5 * fy) * inv};
+  } else {
+    return {j.rho, j.ux * inv, j.uy * inv};
+  }
+}
+
 [[gnu::always_inline]] inline CellMoments cell_moments(const double* f, double fx, double fy) {
   const MomentsOf<double> m = moments_of(f);
   const double inv = 1.0 / m.rho;
@@ -124,10 +137,8 @@ struct BgkCollision {
   template <bool kForce, class V>
   [[gnu::always_inline]] inline void collide(V* f, V fx, V fy) const {
     using namespace d2q9;
-    const MomentsOf<V> j = moments_of(f);
-    const V inv = simd::splat<V>(1.0) / j.rho;
-    const V ux = kForce ? (j.ux + 0.5 * fx) * inv : j.ux * inv;
-    const V uy = kForce ? (j.uy + 0.5 * fy) * inv : j.uy * inv;
+    const MomentsOf<V> j = velocity_of<kForce>(f, fx, fy);
+    const V ux = j.ux, uy = j.uy;
     V feq[kQ];
     equilibrium_of(j.rho, ux, uy, feq);
     if constexpr (kLes) {
@@ -173,10 +184,8 @@ struct TrtCollision {
   template <bool kForce, class V>
   [[gnu::always_inline]] inline void collide(V* f, V fx, V fy) const {
     using namespace d2q9;
-    const MomentsOf<V> j = moments_of(f);
-    const V inv = simd::splat<V>(1.0) / j.rho;
-    const V ux = kForce ? (j.ux + 0.5 * fx) * inv : j.ux * inv;
-    const V uy = kForce ? (j.uy + 0.5 * fy) * inv : j.uy * inv;
+    const MomentsOf<V> j = velocity_of<kForce>(f, fx, fy);
+    const V ux = j.ux, uy = j.uy;
     V feq[kQ];
     equilibrium_of(j.rho, ux, uy, feq);
     if constexpr (kLes) {
@@ -350,10 +359,8 @@ template <bool kForce, class Op, class V>
 #pragma GCC unroll 9
   for (int q = 0; q < kQ; ++q) fluid[q] = f[q];
   op.template collide<kForce>(fluid, fx, fy);
-  const MomentsOf<V> j = moments_of(f);
-  const V inv = simd::splat<V>(1.0) / j.rho;
-  const V ux = kForce ? (j.ux + 0.5 * fx) * inv : j.ux * inv;
-  const V uy = kForce ? (j.uy + 0.5 * fy) * inv : j.uy * inv;
+  const MomentsOf<V> j = velocity_of<kForce>(f, fx, fy);
+  const V ux = j.ux, uy = j.uy;
   V feq_s[kQ], feq_f[kQ], out[kQ];
   equilibrium_of(j.rho, usx, usy, feq_s);
   equilibrium_of(j.rho, ux, uy, feq_f);
