@@ -319,21 +319,30 @@ std::string need_runs(const Context& ctx, const char* label, const std::string& 
          std::to_string(ctx.rules.min_seeds) + " (" + status_counts(ctx.study, fluid, v) + ")";
 }
 
+// The dry and submerged groups of a claim's metric at volume v, summarised into dry, sub and the report row.
+// False (the row recorded as not judged, the reason in pv.unknown) when a group has fewer than min_seeds
+// values.
+bool summarize_pair(const Context& ctx, const Claim& c, double v, Summary& dry, Summary& sub, json& row,
+                    PerVolume& pv) {
+  const std::size_t min_n = static_cast<std::size_t>(ctx.rules.min_seeds);
+  dry = summarize(ctx.study.values(ctx.rules.dry_fluid, v, c.metric));
+  sub = summarize(ctx.study.values(ctx.rules.submerged_fluid, v, c.metric));
+  row = {{"volume_cm3", v}, {"dry", summary_json(dry)}, {"submerged", summary_json(sub)}};
+  if (dry.n >= min_n && sub.n >= min_n) return true;
+  pv.unknown.push_back(dry.n < min_n ? need_runs(ctx, "dry", ctx.rules.dry_fluid, v, dry.n)
+                                     : need_runs(ctx, "submerged", ctx.rules.submerged_fluid, v, sub.n));
+  row["ok"] = nullptr;
+  pv.rows.push_back(row);
+  return false;
+}
+
 void evaluate_difference(const Context& ctx, const Claim& c, ClaimResult& result) {
   PerVolume pv;
   const std::vector<double> volumes = claim_volumes(c, ctx.study, pv.unknown);
-  const std::size_t min_n = static_cast<std::size_t>(ctx.rules.min_seeds);
   for (double v : volumes) {
-    const Summary dry = summarize(ctx.study.values(ctx.rules.dry_fluid, v, c.metric));
-    const Summary sub = summarize(ctx.study.values(ctx.rules.submerged_fluid, v, c.metric));
-    json row = {{"volume_cm3", v}, {"dry", summary_json(dry)}, {"submerged", summary_json(sub)}};
-    if (dry.n < min_n || sub.n < min_n) {
-      pv.unknown.push_back(dry.n < min_n ? need_runs(ctx, "dry", ctx.rules.dry_fluid, v, dry.n)
-                                         : need_runs(ctx, "submerged", ctx.rules.submerged_fluid, v, sub.n));
-      row["ok"] = nullptr;
-      pv.rows.push_back(row);
-      continue;
-    }
+    Summary dry, sub;
+    json row;
+    if (!summarize_pair(ctx, c, v, dry, sub, row, pv)) continue;
     const Estimate d = difference(sub, dry);
     const double required = ctx.rules.se_factor * d.se;
     const bool ok = c.sign * d.value > required;
@@ -356,20 +365,12 @@ void evaluate_difference(const Context& ctx, const Claim& c, ClaimResult& result
 void evaluate_ratio_range(const Context& ctx, const Claim& c, ClaimResult& result) {
   PerVolume pv;
   const std::vector<double> volumes = claim_volumes(c, ctx.study, pv.unknown);
-  const std::size_t min_n = static_cast<std::size_t>(ctx.rules.min_seeds);
   result.numbers["low"] = c.low;
   result.numbers["high"] = c.high;
   for (double v : volumes) {
-    const Summary dry = summarize(ctx.study.values(ctx.rules.dry_fluid, v, c.metric));
-    const Summary sub = summarize(ctx.study.values(ctx.rules.submerged_fluid, v, c.metric));
-    json row = {{"volume_cm3", v}, {"dry", summary_json(dry)}, {"submerged", summary_json(sub)}};
-    if (dry.n < min_n || sub.n < min_n) {
-      pv.unknown.push_back(dry.n < min_n ? need_runs(ctx, "dry", ctx.rules.dry_fluid, v, dry.n)
-                                         : need_runs(ctx, "submerged", ctx.rules.submerged_fluid, v, sub.n));
-      row["ok"] = nullptr;
-      pv.rows.push_back(row);
-      continue;
-    }
+    Summary dry, sub;
+    json row;
+    if (!summarize_pair(ctx, c, v, dry, sub, row, pv)) continue;
     const Estimate r = ratio(sub, dry);
     if (std::isnan(r.value)) {
       pv.unknown.push_back("V=" + format_volume(v) + ": dry mean is 0, no ratio");
