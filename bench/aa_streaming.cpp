@@ -17,6 +17,8 @@
 #include <omp.h>
 #endif
 
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,7 +27,6 @@
 #include <cstring>
 #include <memory>
 #include <new>
-#include <sys/mman.h>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -43,14 +44,12 @@ using lbm::d2q9::kOpp;
 using lbm::d2q9::kQ;
 using VecD = lbm::simd::VecD;
 constexpr int kL = lbm::simd::kLanes;
-#ifndef AA_PREFETCH
-#define AA_PREFETCH 0
-#endif
-constexpr int kPrefetch = AA_PREFETCH;  // doubles ahead (software prefetch experiment)
 
 namespace {
 
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 [[gnu::always_inline]] inline VecD load(const double* p) {
   VecD v;
@@ -74,14 +73,15 @@ struct Grid {
   double* q(int d) { return a.get() + static_cast<std::size_t>(d) * stride; }
 };
 
-
 Grid make_grid(int nx, int ny, bool huge_pages) {
   if (nx % kL != 0) throw std::invalid_argument("nx must be a multiple of " + std::to_string(kL));
   const std::size_t n = static_cast<std::size_t>(nx) * ny, line = 8, page = 512, skew = 7 * line;
   std::size_t stride = (n + line - 1) / line * line;
   stride += (skew + page - stride % page) % page;
-  const std::size_t align = std::size_t{2} << 20, bytes = (kQ * stride * sizeof(double) + align - 1) / align * align;
-  Grid g{nx, ny, n, stride, std::unique_ptr<double[], FreeDeleter>(static_cast<double*>(std::aligned_alloc(align, bytes)))};
+  const std::size_t align = std::size_t{2} << 20,
+                    bytes = (kQ * stride * sizeof(double) + align - 1) / align * align;
+  Grid g{nx, ny, n, stride,
+         std::unique_ptr<double[], FreeDeleter>(static_cast<double*>(std::aligned_alloc(align, bytes)))};
   if (!g.a) throw std::bad_alloc();
   (void)madvise(g.a.get(), bytes, huge_pages ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
   const double k = 2.0 * M_PI / ny;
@@ -89,7 +89,8 @@ Grid make_grid(int nx, int ny, bool huge_pages) {
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       const double f0 = 1.0, ux = 0.05 * std::sin(k * (j + 0.5)), uy = 0.01 * std::cos(2.0 * M_PI * i / nx);
-      for (int d = 0; d < kQ; ++d) g.q(d)[static_cast<std::size_t>(j) * nx + i] = lbm::d2q9::equilibrium(d, f0, ux, uy);
+      for (int d = 0; d < kQ; ++d)
+        g.q(d)[static_cast<std::size_t>(j) * nx + i] = lbm::d2q9::equilibrium(d, f0, ux, uy);
     }
   }
   return g;
@@ -105,10 +106,7 @@ void aa_even(Grid& g, const lbm::BgkCollision<false>& op) {
     const std::size_t x = static_cast<std::size_t>(v) * kL;
     VecD f[kQ];
 #pragma GCC unroll 9
-    for (int d = 0; d < kQ; ++d) {
-      if (kPrefetch > 0) __builtin_prefetch(base + d * n + x + kPrefetch, 1);
-      f[d] = load(base + d * n + x);
-    }
+    for (int d = 0; d < kQ; ++d) f[d] = load(base + d * n + x);
     op.collide<false>(f, VecD{}, VecD{});
 #pragma GCC unroll 9
     for (int d = 0; d < kQ; ++d) store(base + kOpp[d] * n + x, f[d]);
@@ -167,7 +165,10 @@ double check_against_reference(double tau) {
   const lbm::BgkCollision<false> op{tau, 0.0};
   Grid aa = make_grid(64, 48, false), r0 = make_grid(64, 48, false), r1 = make_grid(64, 48, false);
   for (int s = 0; s < 20; ++s) {
-    if (s % 2 == 0) aa_even(aa, op); else aa_odd(aa, op);
+    if (s % 2 == 0)
+      aa_even(aa, op);
+    else
+      aa_odd(aa, op);
     reference_step(r0, r1, op);
     std::swap(r0.a, r1.a);  // same sizes and strides
   }
@@ -186,12 +187,18 @@ int main(int argc, char** argv) {
   for (int k = 1; k + 1 < argc; k += 2) {
     const std::string key = argv[k];
     const double v = std::atof(argv[k + 1]);
-    if (key == "--nx") nx = static_cast<int>(v);
-    else if (key == "--ny") ny = static_cast<int>(v);
-    else if (key == "--steps") steps = static_cast<int>(v);
-    else if (key == "--threads") threads = static_cast<int>(v);
-    else if (key == "--tau") tau = v;
-    else if (key == "--huge-pages") huge_pages = static_cast<int>(v);
+    if (key == "--nx")
+      nx = static_cast<int>(v);
+    else if (key == "--ny")
+      ny = static_cast<int>(v);
+    else if (key == "--steps")
+      steps = static_cast<int>(v);
+    else if (key == "--threads")
+      threads = static_cast<int>(v);
+    else if (key == "--tau")
+      tau = v;
+    else if (key == "--huge-pages")
+      huge_pages = static_cast<int>(v);
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
       return 2;
@@ -222,7 +229,10 @@ int main(int argc, char** argv) {
   for (int r = 0; r < 3; ++r) {
     const double t0 = now();
     for (int s = 0; s < steps; ++s) {
-      if (s % 2 == 0) aa_even(g, op); else aa_odd(g, op);
+      if (s % 2 == 0)
+        aa_even(g, op);
+      else
+        aa_odd(g, op);
     }
     aa = std::max(aa, static_cast<double>(g.n) * steps / (now() - t0) / 1e6);
   }
@@ -241,11 +251,13 @@ int main(int argc, char** argv) {
   const double bw = std::max(bw0.update9_gbs, bw1.update9_gbs);
   const double bound = bw * 1e9 / 144.0 / 1e6;  // 72 B read + 72 B written per update, both schemes
   std::printf(
-      "{\"nx\":%d,\"ny\":%d,\"aa_huge_pages\":%d,\"threads\":%d,\"steps\":%d,\"tau\":%g,\"aa_vs_reference_max_abs_diff\":%.3e,"
+      "{\"nx\":%d,\"ny\":%d,\"aa_huge_pages\":%d,\"threads\":%d,\"steps\":%d,\"tau\":%g,\"aa_vs_reference_"
+      "max_abs_diff\":%.3e,"
       "\"update9_gbs_before\":%.2f,\"update9_gbs_after\":%.2f,\"copy9_nt_gbs_before\":%.2f,"
       "\"bound_mlups\":%.1f,\"two_grid_nt_mlups\":%.1f,\"aa_mlups\":%.1f,"
-      "\"two_grid_fraction\":%.3f,\"aa_fraction\":%.3f,\"aa_even_only_mlups\":%.1f,\"aa_odd_only_mlups\":%.1f}\n",
-      nx, ny, huge_pages, threads, steps, tau, err, bw0.update9_gbs, bw1.update9_gbs, bw0.copy9_nt_gbs, bound, two_grid, aa,
-      two_grid / bound, aa / bound, even, odd);
+      "\"two_grid_fraction\":%.3f,\"aa_fraction\":%.3f,\"aa_even_only_mlups\":%.1f,\"aa_odd_only_mlups\":%."
+      "1f}\n",
+      nx, ny, huge_pages, threads, steps, tau, err, bw0.update9_gbs, bw1.update9_gbs, bw0.copy9_nt_gbs, bound,
+      two_grid, aa, two_grid / bound, aa / bound, even, odd);
   return err < 1e-12 ? 0 : 1;
 }
