@@ -10,6 +10,7 @@
 
 #include "collapse/errors.hpp"
 #include "collapse/json_file.hpp"
+#include "collapse/param_bounds.hpp"
 #include "lbmcore/errors.hpp"
 
 namespace runout::fluid {
@@ -257,26 +258,6 @@ std::string fmt(double v) {
   s.precision(10);
   s << v;
   return s.str();
-}
-
-std::string describe_bounds(const Param& p) {
-  std::ostringstream s;
-  s.precision(10);
-  const bool has_lo = std::isfinite(p.lo), has_hi = std::isfinite(p.hi);
-  if (has_lo && has_hi)
-    s << "in " << (p.lo_open ? "(" : "[") << p.lo << ", " << p.hi << (p.hi_open ? ")" : "]");
-  else if (has_lo)
-    s << (p.lo_open ? "> " : ">= ") << p.lo;
-  else if (has_hi)
-    s << (p.hi_open ? "< " : "<= ") << p.hi;
-  return s.str();
-}
-
-bool in_bounds(const Param& p, double v) {
-  if (!std::isfinite(v)) return false;
-  if (p.lo_open ? !(v > p.lo) : !(v >= p.lo)) return false;
-  if (p.hi_open ? !(v < p.hi) : !(v <= p.hi)) return false;
-  return true;
 }
 
 json check_value(const Param& p, const std::string& path, const json& v) {
