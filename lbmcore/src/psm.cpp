@@ -59,7 +59,6 @@ namespace {
 // half the memory traffic of ordinary stores).
 inline void emit_cell(PsmField::CellVector& cells, int i, int j, double eps, double usx, double usy,
                       std::int32_t p0, std::int32_t p1, double share0) {
-  if (cells.size() == cells.capacity()) cells.reserve(2 * cells.size() + 1024);
 #if defined(__AVX512F__)
   static_assert(sizeof(PsmField::Cell) == 64 && alignof(PsmField::Cell) == 64, "one cache line per cell");
   static_assert(offsetof(PsmField::Cell, eps) == 8 && offsetof(PsmField::Cell, particle) == 32 &&
@@ -125,8 +124,7 @@ void PsmField::finalize() {
   }
   // Sweep the rows: accumulate each disc's fractions in the row buffer, then emit its covered cells in
   // column order and empty the buffer over the columns used.
-  cells_.clear();
-  cells_.reserve(cells_capacity_hint_);
+  cells_.clear();  // keeps its capacity: after the first steps the records are written without growing
   for (int jj = 0; jj < ny_; ++jj) {
     row_start_[static_cast<std::size_t>(jj)] = static_cast<std::uint32_t>(cells_.size());
     const std::uint32_t b = incidence_start_[jj], e = incidence_start_[jj + 1];
@@ -183,7 +181,6 @@ void PsmField::finalize() {
   _mm_sfence();  // the streaming stores of emit_cell, visible before the kernel reads the cells
 #endif
   row_start_[static_cast<std::size_t>(ny_)] = static_cast<std::uint32_t>(cells_.size());
-  cells_capacity_hint_ = std::max(cells_capacity_hint_, cells_.size() + cells_.size() / 8 + 64);
   finalized_ = true;
 }
 

@@ -168,7 +168,6 @@ class PsmField {
   std::vector<std::uint32_t> incidence_start_;  // ny + 1 (scratch)
   std::vector<RowAccumulator> row_;             // nx, empty outside the sweep of a row
   CellVector cells_;
-  std::size_t cells_capacity_hint_ = 0;   // the last step's count and a margin
   std::vector<std::uint32_t> row_start_;  // ny + 1
   std::vector<Particle> state_;
   std::vector<ParticleLoad> loads_;
