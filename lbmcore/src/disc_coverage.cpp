@@ -3,13 +3,51 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__AVX512F__) && defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 35))
+#include <immintrin.h>
+// glibc's vector asin (libmvec, linked through libm; declared by <math.h> only under -ffast-math, which
+// lbmcore does not use): 8 lanes, within 4 ulp of asin.
+extern "C" __m512d _ZGVeN8v_asin(__m512d);
+#define LBMCORE_VECTOR_ASIN 1
+#endif
+
 namespace runout::lbm {
 namespace {
+
+// sqrt(r^2 - x^2), evaluated as sqrt((r - x)(r + x)): exactly 0 at x = +-r and accurate to a few ulp near
+// there, where r * r - x * x cancels (with fused multiply-add contraction it leaves the rounding error of
+// r * r, ~1e-15, whose square root put 1.5e-7 of spurious area into the cells holding a disc's extreme
+// points).
+double half_chord(double x, double r) { return std::sqrt(std::max(0.0, (r - x) * (r + x))); }
 
 // Primitive of sqrt(r^2 - x^2) on [-r, r].
 double half_chord_primitive(double x, double r) {
   const double xc = std::clamp(x, -r, r);
-  return 0.5 * (xc * std::sqrt(std::max(0.0, r * r - xc * xc)) + r * r * std::asin(xc / r));
+  return 0.5 * (xc * half_chord(xc, r) + r * r * std::asin(xc / r));
+}
+
+// The same for n arguments already clamped to [-r, r], at x[k * stride], into h[k * stride]: a disc's grid
+// lines are evaluated together (reset() of ~5,000 discs per fluid step spent half its time in scalar asin).
+void half_chord_primitives(const double* x, double* h, int n, int stride, double r) {
+  int k = 0;
+#ifdef LBMCORE_VECTOR_ASIN
+  const __m512d vr = _mm512_set1_pd(r), vr2 = _mm512_set1_pd(r * r), half = _mm512_set1_pd(0.5);
+  const __m512i idx = _mm512_mullo_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0), _mm512_set1_epi64(stride));
+  for (; k < n; k += 8) {
+    const __mmask8 lanes =
+        n - k >= 8 ? 0xff : static_cast<__mmask8>((1u << (n - k)) - 1u);  // the tail masked
+    const __m512d xv =
+        _mm512_mask_i64gather_pd(_mm512_setzero_pd(), lanes, idx, x + static_cast<long>(k) * stride, 8);
+    // (The zero-masking forms: GCC 12 warns about the undefined pass-through of the unmasked ones.)
+    const __m512d s = _mm512_maskz_sqrt_pd(
+        0xff, _mm512_maskz_max_pd(0xff, _mm512_setzero_pd(),
+                                  _mm512_mul_pd(_mm512_sub_pd(vr, xv), _mm512_add_pd(vr, xv))));
+    const __m512d a = _ZGVeN8v_asin(_mm512_div_pd(xv, vr));
+    const __m512d hv = _mm512_mul_pd(half, _mm512_fmadd_pd(vr2, a, _mm512_mul_pd(xv, s)));
+    _mm512_mask_i64scatter_pd(h + static_cast<long>(k) * stride, lanes, idx, hv, 8);
+  }
+#endif
+  for (; k < n; ++k) h[k * stride] = half_chord_primitive(x[k * stride], r);
 }
 
 }  // namespace
@@ -28,7 +66,7 @@ double circle_rectangle_area(double cx, double cy, double r, double x0, double y
   pts[n++] = b;
   for (const double y : {ylo, yhi}) {
     if (std::fabs(y) < r) {
-      const double xb = std::sqrt(r * r - y * y);
+      const double xb = half_chord(y, r);
       if (xb > a && xb < b) pts[n++] = xb;
       if (-xb > a && -xb < b) pts[n++] = -xb;
     }
@@ -42,7 +80,7 @@ double circle_rectangle_area(double cx, double cy, double r, double x0, double y
     const double u = pts[k], v = pts[k + 1];
     if (v <= u) continue;
     const double xm = 0.5 * (u + v);
-    const double hm = std::sqrt(std::max(0.0, r * r - xm * xm));
+    const double hm = half_chord(xm, r);
     const bool top_is_h = hm < yhi;      // min(yhi, h) = h
     const bool bottom_is_h = -hm > ylo;  // max(ylo, -h) = -h
     const double top_mid = top_is_h ? hm : yhi, bot_mid = bottom_is_h ? -hm : ylo;
@@ -61,7 +99,7 @@ void DiscRaster::reset(double cx, double cy, double r) {
   cy_ = cy;
   r_ = std::max(0.0, r);
   r2_ = r_ * r_;
-  quarter_ = half_chord_primitive(r_, r_);
+  quarter_ = 0.5 * (r2_ * M_PI_2);  // H(r) = pi r^2 / 4, rounded as half_chord_primitive(r, r) is
   i0_ = static_cast<int>(std::floor(cx - r_));
   i1_ = static_cast<int>(std::floor(cx + r_));
   j0_ = static_cast<int>(std::floor(cy - r_));
@@ -73,15 +111,17 @@ void DiscRaster::reset(double cx, double cy, double r) {
   }
   columns_.resize(static_cast<std::size_t>(i1_ - i0_ + 2));
   rows_.resize(static_cast<std::size_t>(j1_ - j0_ + 2));
-  for (int i = i0_; i <= i1_ + 1; ++i) {
-    const double x = std::clamp(i - cx, -r_, r_);
-    columns_[static_cast<std::size_t>(i - i0_)] = {x, half_chord_primitive(x, r_)};
-  }
+  for (int i = i0_; i <= i1_ + 1; ++i)
+    columns_[static_cast<std::size_t>(i - i0_)].x = std::clamp(i - cx, -r_, r_);
   for (int j = j0_; j <= j1_ + 1; ++j) {
     const double y = std::clamp(j - cy, -r_, r_);
-    const double xb = std::sqrt(std::max(0.0, r2_ - y * y));
-    rows_[static_cast<std::size_t>(j - j0_)] = {y, xb, half_chord_primitive(xb, r_)};
+    rows_[static_cast<std::size_t>(j - j0_)].y = y;
+    rows_[static_cast<std::size_t>(j - j0_)].xb = half_chord(y, r_);
   }
+  static_assert(sizeof(Line) == 2 * sizeof(double) && sizeof(Crossing) == 3 * sizeof(double),
+                "strides below");
+  half_chord_primitives(&columns_[0].x, &columns_[0].h, static_cast<int>(columns_.size()), 2, r_);
+  half_chord_primitives(&rows_[0].xb, &rows_[0].hb, static_cast<int>(rows_.size()), 3, r_);
 }
 
 std::vector<CellCoverage> disc_coverage(double cx, double cy, double r, int nx, int ny, bool periodic_x,

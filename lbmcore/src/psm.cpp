@@ -53,16 +53,16 @@ void PsmField::add_disc(int particle, double cx, double cy, double r, double vx,
 
 namespace {
 
-// Appends one covered cell. The records (~40 MB per step on the paper's grid) are written once and read
+// Appends one covered cell. The records (~18 MB per step on the paper's grid) are written once and read
 // by the stream-collide pass after it has streamed the populations, so they would not survive in cache:
-// with AVX-512 the whole 64-byte line is assembled in a register and streamed (no read-for-ownership,
-// half the memory traffic of ordinary stores).
-inline void emit_cell(PsmField::CellVector& cells, int i, int j, double eps, double usx, double usy,
-                      std::int32_t p0, std::int32_t p1, double share0) {
-#if defined(__AVX512F__)
-  static_assert(sizeof(PsmField::Cell) == 64 && alignof(PsmField::Cell) == 64, "one cache line per cell");
-  static_assert(offsetof(PsmField::Cell, eps) == 8 && offsetof(PsmField::Cell, particle) == 32 &&
-                    offsetof(PsmField::Cell, fy) == 56,
+// with AVX the whole 32-byte record is assembled in a register and streamed (no read-for-ownership, half
+// the memory traffic of ordinary stores).
+inline void emit_cell(PsmField::CellVector& cells, int i, int j, double eps, std::int32_t p0, std::int32_t p1,
+                      double share0) {
+#if defined(__AVX__)
+  static_assert(sizeof(PsmField::Cell) == 32 && alignof(PsmField::Cell) == 32, "one streamed record");
+  static_assert(offsetof(PsmField::Cell, particle) == 8 && offsetof(PsmField::Cell, eps) == 16 &&
+                    offsetof(PsmField::Cell, share0) == 24,
                 "the lane layout below");
   const auto pack = [](std::int32_t lo, std::int32_t hi) {
     return static_cast<long long>((static_cast<std::uint64_t>(static_cast<std::uint32_t>(hi)) << 32) |
@@ -73,22 +73,18 @@ inline void emit_cell(PsmField::CellVector& cells, int i, int j, double eps, dou
     std::memcpy(&b, &d, sizeof b);
     return b;
   };
-  // Lanes 0..7: (i, j), eps, usx, usy, (p0, p1), share0, fx = 0, fy = 0.
-  const __m512i line =
-      _mm512_set_epi64(0, 0, bits(share0), pack(p0, p1), bits(usy), bits(usx), bits(eps), pack(i, j));
+  // Lanes 0..3: (i, j), (p0, p1), eps, share0.
+  const __m256i record = _mm256_set_epi64x(bits(share0), bits(eps), pack(p0, p1), pack(i, j));
   PsmField::Cell& slot = cells.emplace_back();  // no write (CellVector default-initialises)
-  _mm512_stream_si512(reinterpret_cast<__m512i*>(&slot), line);
+  _mm256_stream_si256(reinterpret_cast<__m256i*>(&slot), record);
 #else
   PsmField::Cell& c = cells.emplace_back();
   c.i = i;
   c.j = j;
-  c.eps = eps;
-  c.usx = usx;
-  c.usy = usy;
   c.particle[0] = p0;
   c.particle[1] = p1;
+  c.eps = eps;
   c.share0 = share0;
-  c.fx = c.fy = 0.0;
 #endif
 }
 
@@ -132,13 +128,7 @@ void PsmField::finalize() {
     int imin = nx_, imax = -1;
     for (std::uint32_t k = b; k < e; ++k) {
       const Disc& d = discs_[static_cast<std::size_t>(incidence_[k].disc)];
-      d.raster.row(incidence_[k].j, 1e-14, [&](int i, double fraction) {
-        if (periodic_x_) {
-          i = ((i % nx_) + nx_) % nx_;
-        } else if (i < 0 || i >= nx_) {
-          return;
-        }
-        RowAccumulator& a = row_[static_cast<std::size_t>(i)];
+      const auto add = [&](RowAccumulator& a, double fraction) {
         if (a.particle[0] < 0) {
           a.particle[0] = d.particle;
           a.eps[0] = fraction;
@@ -151,6 +141,23 @@ void PsmField::finalize() {
           a.particle[weaker] = d.particle;
           a.eps[weaker] = fraction;
         }
+      };
+      const int ia = d.raster.i_begin(), ib = d.raster.i_end();
+      if (ia >= 0 && ib < nx_) {
+        // Wholly inside the grid's columns (nearly every disc): no wrap or clip per cell.
+        d.raster.row(incidence_[k].j, 1e-14,
+                     [&](int i, double fraction) { add(row_[static_cast<std::size_t>(i)], fraction); });
+        imin = std::min(imin, ia);
+        imax = std::max(imax, ib);
+        continue;
+      }
+      d.raster.row(incidence_[k].j, 1e-14, [&](int i, double fraction) {
+        if (periodic_x_) {
+          i = ((i % nx_) + nx_) % nx_;
+        } else if (i < 0 || i >= nx_) {
+          return;
+        }
+        add(row_[static_cast<std::size_t>(i)], fraction);
         imin = std::min(imin, i);
         imax = std::max(imax, i);
       });
@@ -158,26 +165,19 @@ void PsmField::finalize() {
     for (int i = imin; i <= imax; ++i) {
       RowAccumulator& a = row_[static_cast<std::size_t>(i)];
       if (a.particle[0] < 0) continue;
-      double ux, uy, eps, usx, usy, share0 = 1.0;
-      solid_velocity(a.particle[0], i, jj, ux, uy);
+      double eps, share0 = 1.0;
       if (a.particle[1] < 0) {
         eps = std::min(1.0, a.eps[0]);
-        usx = ux;
-        usy = uy;
       } else {
-        double ux1, uy1;
-        solid_velocity(a.particle[1], i, jj, ux1, uy1);
         const double sum = a.eps[0] + a.eps[1];
         eps = std::min(1.0, sum);
         share0 = a.eps[0] / sum;
-        usx = share0 * ux + (1.0 - share0) * ux1;
-        usy = share0 * uy + (1.0 - share0) * uy1;
       }
-      emit_cell(cells_, i, jj, eps, usx, usy, a.particle[0], a.particle[1], share0);
+      emit_cell(cells_, i, jj, eps, a.particle[0], a.particle[1], share0);
       a.particle[0] = a.particle[1] = -1;  // the fractions are written with the owner
     }
   }
-#if defined(__AVX512F__)
+#if defined(__AVX__)
   _mm_sfence();  // the streaming stores of emit_cell, visible before the kernel reads the cells
 #endif
   row_start_[static_cast<std::size_t>(ny_)] = static_cast<std::uint32_t>(cells_.size());
@@ -217,22 +217,20 @@ std::vector<double> PsmField::solid_fraction() const {
   return eps;
 }
 
-void PsmField::accumulate_loads() {
-  std::fill(loads_.begin(), loads_.end(), ParticleLoad{});
-  for (const Cell& c : cells_) {
-    for (int k = 0; k < 2; ++k) {
-      const std::int32_t p = c.particle[k];
-      if (p < 0) continue;
-      const double share = k == 0 ? c.share0 : 1.0 - c.share0;
-      const Particle& s = state_[static_cast<std::size_t>(p)];
-      double rx = c.i + 0.5 - s.cx, ry = c.j + 0.5 - s.cy;
-      if (periodic_x_) rx -= nx_ * std::round(rx / nx_);
-      if (periodic_y_) ry -= ny_ * std::round(ry / ny_);
-      const double fx = share * c.fx, fy = share * c.fy;
-      ParticleLoad& l = loads_[static_cast<std::size_t>(p)];
-      l.fx += fx;
-      l.fy += fy;
-      l.torque += rx * fy - ry * fx;
+void PsmField::begin_loads(int threads) {
+  partial_threads_ = std::max(1, threads);
+  partial_loads_.assign(static_cast<std::size_t>(partial_threads_) * state_.size(), ParticleLoad{});
+}
+
+void PsmField::end_loads() {
+  const std::size_t n = state_.size();
+  loads_.assign(n, ParticleLoad{});
+  for (int t = 0; t < partial_threads_; ++t) {
+    const ParticleLoad* part = partial_loads_.data() + static_cast<std::size_t>(t) * n;
+    for (std::size_t p = 0; p < n; ++p) {
+      loads_[p].fx += part[p].fx;
+      loads_[p].fy += part[p].fy;
+      loads_[p].torque += part[p].torque;
     }
   }
 }

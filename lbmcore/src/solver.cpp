@@ -8,6 +8,10 @@
 
 #include "lbmcore/errors.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #if defined(__SSE2__)
 #include <immintrin.h>
 #define LBMCORE_HAVE_SSE2 1
@@ -368,12 +372,20 @@ template <class T>
   }
 }
 
-// B and the solid velocity of a covered cell (the owners' velocities are weighted in PsmField::finalize).
-inline void psm_cell_parameters(const PsmField::Cell& c, PsmWeighting w, double tau, double& b, double& usx,
-                                double& usy) {
+// B and the solid velocity of a covered cell (its owners' rigid-body velocities, weighted by fraction).
+inline void psm_cell_parameters(const PsmField& field, const PsmField::Cell& c, PsmWeighting w, double tau,
+                                double& b, double& usx, double& usy) {
   b = psm_weight(w, c.eps, tau);
-  usx = c.usx;
-  usy = c.usy;
+  field.solid_velocity(c, usx, usy);
+}
+
+// The calling thread's index in its OpenMP team (0 without OpenMP).
+inline int thread_index() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
 }
 
 }  // namespace
@@ -403,15 +415,15 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
   // Covered cells come sorted by grid index with per-row offsets (PsmField::finalize), so each row run
   // walks its own slice alongside its cells.
   const bool with_psm = psm_ && !psm_->cells().empty();
-  PsmField::Cell* cells = with_psm ? psm_->cells().data() : nullptr;
+  const PsmField::Cell* cells = with_psm ? psm_->cells().data() : nullptr;
   const std::uint32_t* row_start = with_psm ? psm_->row_start().data() : nullptr;
   const PsmWeighting weighting = with_psm ? psm_->weighting() : PsmWeighting::kNobleTorczynski;
   const double tau = cfg_.collision.tau;
   std::ptrdiff_t off[kQ];
   for (int q = 0; q < kQ; ++q) off[q] = static_cast<std::ptrdiff_t>(q * st) - (kCy[q] * nx + kCx[q]);
 
-  // One cell (head, tail); psm: its covered-cell record or null.
-  const auto scalar_cell = [&](std::size_t idx, PsmField::Cell* psm) {
+  // One cell (head, tail); psm: its covered-cell record or null, whose force goes into loads.
+  const auto scalar_cell = [&](std::size_t idx, const PsmField::Cell* psm, ParticleLoad* loads) {
     double f[kQ];
 #pragma GCC unroll 9
     for (int q = 0; q < kQ; ++q) f[q] = load_pop(src, q, idx + off[q]);
@@ -422,10 +434,9 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
     }
     if (psm) {
       double b, usx, usy, px, py;
-      psm_cell_parameters(*psm, weighting, tau, b, usx, usy);
+      psm_cell_parameters(*psm_, *psm, weighting, tau, b, usx, usy);
       psm_collide<kForce>(op, f, fx, fy, b, usx, usy, px, py);
-      psm->fx = -px;  // momentum the solid term gave the fluid, with opposite sign
-      psm->fy = -py;
+      psm_->add_cell_load(loads, *psm, -px, -py);  // momentum the solid term gave the fluid, sign reversed
     } else {
       op.template collide<kForce>(f, fx, fy);
     }
@@ -438,6 +449,7 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
     // This thread's copy for the vector loop: never captured, so the compiler keeps its per-step constants
     // (1/tau, ...) in registers instead of recomputing them for every vector.
     const Op vop = op;
+    ParticleLoad* loads = with_psm ? psm_->partial_loads(thread_index()) : nullptr;
 #pragma omp for schedule(static)
     for (long r = 0; r < nruns; ++r) {
       const Run run = runs_[r];
@@ -451,12 +463,12 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
         pend = row_start[run.j + 1];
         while (pk < pend && row + cells[pk].i < a) ++pk;
       }
-      const auto next_psm = [&](std::size_t idx) -> PsmField::Cell* {
+      const auto next_psm = [&](std::size_t idx) -> const PsmField::Cell* {
         if (pk < pend && row + cells[pk].i == idx) return &cells[pk++];
         return nullptr;
       };
       // Pull and collide the 8 cells from v on (PSM-covered lanes included) into f.
-      const auto collide_vector = [&](std::size_t v, VecD* f) __attribute__((always_inline)) {
+      const auto collide_vector = [&](std::size_t v, VecD * f) __attribute__((always_inline)) {
 #pragma GCC unroll 9
         for (int q = 0; q < kQ; ++q) f[q] = load_vec(src + v + off[q], q);
         VecD fx = vbroadcast(fx0), fy = vbroadcast(fy0);
@@ -468,12 +480,12 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
           // Covered cells in this vector: collide all lanes both ways and keep the PSM result where covered.
           alignas(64) double b[kL] = {}, usx[kL] = {}, usy[kL] = {};
           alignas(64) long long covered[kL] = {};
-          PsmField::Cell* lane_cell[kL] = {};
+          const PsmField::Cell* lane_cell[kL] = {};
           for (; pk < pend && row + cells[pk].i < v + kL; ++pk) {
             const int l = static_cast<int>(row + cells[pk].i - v);
             lane_cell[l] = &cells[pk];
             covered[l] = -1;
-            psm_cell_parameters(*lane_cell[l], weighting, tau, b[l], usx[l], usy[l]);
+            psm_cell_parameters(*psm_, *lane_cell[l], weighting, tau, b[l], usx[l], usy[l]);
           }
           VecD g[kQ];
 #pragma GCC unroll 9
@@ -486,16 +498,14 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
 #pragma GCC unroll 9
           for (int q = 0; q < kQ; ++q) f[q] = mask ? g[q] : f[q];
           for (int l = 0; l < kL; ++l) {
-            if (!lane_cell[l]) continue;
-            lane_cell[l]->fx = -px[l];
-            lane_cell[l]->fy = -py[l];
+            if (lane_cell[l]) psm_->add_cell_load(loads, *lane_cell[l], -px[l], -py[l]);
           }
         } else {
           vop.template collide<kForce>(f, fx, fy);
         }
       };
       if (nt) {
-        for (; (a % kLine) != 0 && a < e; ++a) scalar_cell(a, next_psm(a));
+        for (; (a % kLine) != 0 && a < e; ++a) scalar_cell(a, next_psm(a), loads);
       }
       if constexpr (kLine == kL) {
         for (; a + kL <= e; a += kL) {
@@ -522,7 +532,7 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
           }
         }
       }
-      for (; a < e; ++a) scalar_cell(a, next_psm(a));
+      for (; a < e; ++a) scalar_cell(a, next_psm(a), loads);
     }
 #if LBMCORE_HAVE_SSE2
     _mm_sfence();  // make this thread's streaming stores globally visible before the implicit barrier
@@ -708,37 +718,44 @@ void Solver::generic_kernel(const Op& op, const T* src, T* dst) {
 // obstacles): recompute them from the same source grid and overwrite what the generic kernel wrote there.
 // Walks the boundary-aware cells (generic_, a few rows and columns) and finds their coverage by binary
 // search, so the cost is proportional to those cells, not to the covered ones. Covered cells on bounce-back
-// obstacle cells keep the zero force PsmField::finalize gives them.
+// obstacle cells are not collided and add no load.
 template <class Op, class T>
 void Solver::psm_kernel(const Op& op, const T* src, T* dst) {
-  auto& cells = psm_->cells();
+  const auto& cells = psm_->cells();
   const long ng = static_cast<long>(generic_.size());
   const double tau = cfg_.collision.tau;
   const PsmWeighting w = psm_->weighting();
   const int nx = cfg_.nx;
-#pragma omp parallel for schedule(static)
-  for (long k = 0; k < ng; ++k) {
-    const auto idx = static_cast<std::size_t>(generic_[static_cast<std::size_t>(k)]);
-    const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
-    const int e = psm_->cell_entry(i, j);
-    if (e < 0) continue;
-    PsmField::Cell& c = cells[static_cast<std::size_t>(e)];
-    double f[kQ];
-    gather(src, c.i, c.j, f, nullptr);
-    double b, usx, usy, px, py;
-    psm_cell_parameters(c, w, tau, b, usx, usy);
-    psm_collide<true>(op, f, force_x(idx), force_y(idx), b, usx, usy, px, py);
-    for (int q = 0; q < kQ; ++q) store_pop(dst, q, pop(q, idx), f[q]);
-    c.fx = -px;  // momentum the solid term gave the fluid, with opposite sign
-    c.fy = -py;
+#pragma omp parallel
+  {
+    ParticleLoad* loads = psm_->partial_loads(thread_index());
+#pragma omp for schedule(static)
+    for (long k = 0; k < ng; ++k) {
+      const auto idx = static_cast<std::size_t>(generic_[static_cast<std::size_t>(k)]);
+      const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
+      const int e = psm_->cell_entry(i, j);
+      if (e < 0) continue;
+      const PsmField::Cell& c = cells[static_cast<std::size_t>(e)];
+      double f[kQ];
+      gather(src, c.i, c.j, f, nullptr);
+      double b, usx, usy, px, py;
+      psm_cell_parameters(*psm_, c, w, tau, b, usx, usy);
+      psm_collide<true>(op, f, force_x(idx), force_y(idx), b, usx, usy, px, py);
+      for (int q = 0; q < kQ; ++q) store_pop(dst, q, pop(q, idx), f[q]);
+      psm_->add_cell_load(loads, c, -px, -py);  // momentum the solid term gave the fluid, sign reversed
+    }
   }
-  psm_->accumulate_loads();
 }
 
 template <class Op, class T>
 void Solver::step_with_storage(const Op& op, const T* src, T* dst) {
   if (psm_) psm_->finalize();  // a no-op when the caller finalized the mapping (and timed it as mapping)
   const bool with_psm = psm_ && !psm_->cells().empty();
+#ifdef _OPENMP
+  if (with_psm) psm_->begin_loads(omp_get_max_threads());
+#else
+  if (with_psm) psm_->begin_loads(1);
+#endif
   if (!cell_fx_.empty()) {
     bulk_kernel<Op, true, true>(op, src, dst);
   } else if (cfg_.force_x != 0.0 || cfg_.force_y != 0.0) {
@@ -747,7 +764,10 @@ void Solver::step_with_storage(const Op& op, const T* src, T* dst) {
     bulk_kernel<Op, false, false>(op, src, dst);  // no force anywhere: skip the Guo source
   }
   generic_kernel(op, src, dst);
-  if (with_psm) psm_kernel(op, src, dst);
+  if (with_psm) {
+    psm_kernel(op, src, dst);
+    psm_->end_loads();
+  }
 }
 
 template <class Op>

@@ -83,11 +83,16 @@ TEST(DiscCoverage, RasterAgreesWithCircleRectangleAreaCellByCell) {
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
     return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
   };
-  double worst = 0.0;
+  double worst = 0.0, worst_sum = 0.0;
   for (int trial = 0; trial < 400; ++trial) {
     const double r = trial < 4 ? 0.3 + trial : 0.2 + 12.0 * uniform();
     const double cx = 20.0 + uniform(), cy = 20.0 + uniform();
     const auto cells = lbm::disc_coverage(cx, cy, r, 64, 64);
+    // The sum checks what the cell-by-cell comparison cannot (both forms share the chord h = sqrt(r^2 -
+    // x^2)): written as r * r - x * x it cancelled at the disc's extreme points and left ~1e-7 of area there.
+    double sum = 0.0;
+    for (const auto& c : cells) sum += c.fraction;
+    worst_sum = std::max(worst_sum, std::fabs(sum / (M_PI * r * r) - 1.0));
     std::size_t k = 0;
     for (int j = 0; j < 64; ++j) {
       for (int i = 0; i < 64; ++i) {
@@ -99,6 +104,10 @@ TEST(DiscCoverage, RasterAgreesWithCircleRectangleAreaCellByCell) {
     }
     EXPECT_EQ(k, cells.size()) << "cells not in row-major order or outside the grid, r = " << r;
   }
-  std::printf("[disc raster] largest |fraction - circle_rectangle_area| over 400 discs: %.2e\n", worst);
+  std::printf(
+      "[disc raster] largest |fraction - circle_rectangle_area| over 400 discs: %.2e; largest "
+      "|sum / (pi r^2) - 1|: %.2e\n",
+      worst, worst_sum);
   EXPECT_LT(worst, 1e-12);
+  EXPECT_LT(worst_sum, 1e-12);
 }

@@ -274,8 +274,10 @@ TEST(Psm, FieldMergesSharedCellsAndKeepsGridOrder) {
         EXPECT_NEAR(c.share0, eps[0] / (eps[0] + eps[1]), 1e-14);
       }
       EXPECT_NEAR(c.eps, std::min(1.0, eps[0] + eps[1]), 1e-14);
-      EXPECT_NEAR(c.usx, ux / (eps[0] + eps[1]), 1e-15);
-      EXPECT_NEAR(c.usy, uy / (eps[0] + eps[1]), 1e-15);
+      double usx, usy;
+      field.solid_velocity(c, usx, usy);
+      EXPECT_NEAR(usx, ux / (eps[0] + eps[1]), 1e-15);
+      EXPECT_NEAR(usy, uy / (eps[0] + eps[1]), 1e-15);
     }
     EXPECT_GT(shared, 0);  // the two discs overlap
     for (int p = 0; p < 3; ++p) EXPECT_NEAR(per_disc[p], M_PI * discs[p][2] * discs[p][2], 1e-11) << p;

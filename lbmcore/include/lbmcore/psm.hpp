@@ -7,6 +7,7 @@
 // and the force on the solid is minus the momentum B Omega^s gives the fluid (NT 1998, Eq. 11).
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -59,24 +60,21 @@ struct ParticleLoad {
 /// next to the fluid step).
 class PsmField {
  public:
-  /// A covered cell: one 64-byte cache line (aligned, so finalize() can write it with one streaming store).
-  /// finalize() sets every field; there are no default member initialisers, so that appending a record
-  /// does not write it first (see CellVector).
-  struct alignas(64) Cell {
+  /// A covered cell: 32 bytes (aligned, so finalize() can write it with one streaming store). It holds the
+  /// coverage only: the solid velocity is evaluated from the owners' rigid-body state where the kernel needs
+  /// it (solid_velocity), and the cell's force goes straight into the per-particle loads (add_cell_load),
+  /// so the record is written once by finalize() and read once by the stream-collide pass. finalize() sets
+  /// every field; there are no default member initialisers, so that appending a record does not write it
+  /// first (see CellVector).
+  struct alignas(32) Cell {
     int i;
     int j;
-    double eps;  ///< total solid fraction, <= 1
-    /// Solid velocity at the cell centre: the owners' rigid-body velocities v + omega x r, weighted by their
-    /// fractions.
-    double usx;
-    double usy;
     std::int32_t particle[2];  ///< owners (particle[1] = -1 when one disc covers the cell)
-    double share0;             ///< owner 0's share of the cell's force, eps_0 / (eps_0 + eps_1)
-    double fx;                 ///< hydrodynamic force on the solid in this cell, last step
-    double fy;
+    double eps;                ///< total solid fraction, <= 1
+    double share0;             ///< owner 0's fraction of the cell, eps_0 / (eps_0 + eps_1) (1 when alone)
   };
   /// Default-initialising allocator: emplace_back() leaves the new record unwritten. Aligned and on huge
-  /// pages like the population arrays (~40 MB of records per step on the paper's grid).
+  /// pages like the population arrays (~18 MB of records per step on the paper's grid).
   template <class T>
   struct DefaultInitAllocator : CacheAlignedAllocator<T> {
     template <class U>
@@ -127,9 +125,46 @@ class PsmField {
   std::vector<double> solid_fraction() const;
   /// Per-particle loads of the last step (index = particle). Filled by Solver::step().
   const std::vector<ParticleLoad>& loads() const { return loads_; }
-  /// Sums the per-cell forces of the last step into per-particle force and torque.
-  void accumulate_loads();
   std::size_t num_particles() const { return state_.size(); }
+
+  /// Solid velocity at the centre of covered cell c: the owners' rigid-body velocities v + omega x r,
+  /// weighted by their fractions (share0, 1 - share0).
+  void solid_velocity(const Cell& c, double& usx, double& usy) const {
+    double rx, ry;
+    arm(c.particle[0], c.i, c.j, rx, ry);
+    rigid_velocity(c.particle[0], rx, ry, usx, usy);
+    if (c.particle[1] < 0) return;
+    double ux1, uy1;
+    arm(c.particle[1], c.i, c.j, rx, ry);
+    rigid_velocity(c.particle[1], rx, ry, ux1, uy1);
+    usx = c.share0 * usx + (1.0 - c.share0) * ux1;
+    usy = c.share0 * usy + (1.0 - c.share0) * uy1;
+  }
+  /// Adds (fx, fy), the force on the solid in covered cell c, to its owners in `loads` (indexed by
+  /// particle): split by share0, with the torque of each part about its owner's centre.
+  void add_cell_load(ParticleLoad* loads, const Cell& c, double fx, double fy) const {
+    for (int k = 0; k < 2; ++k) {
+      const std::int32_t p = c.particle[k];
+      if (p < 0) continue;
+      const double share = k == 0 ? c.share0 : 1.0 - c.share0;
+      double rx, ry;
+      arm(p, c.i, c.j, rx, ry);
+      const double sfx = share * fx, sfy = share * fy;
+      ParticleLoad& l = loads[static_cast<std::size_t>(p)];
+      l.fx += sfx;
+      l.fy += sfy;
+      l.torque += rx * sfy - ry * sfx;
+    }
+  }
+  /// Per-thread load accumulation for a parallel pass over the cells: begin_loads(n) zeroes n partial
+  /// arrays, thread t adds into partial_loads(t), end_loads() sums them into loads() in thread order (so the
+  /// loads are reproducible for a given thread count; with one thread they are the cells' sum in grid
+  /// order).
+  void begin_loads(int threads);
+  ParticleLoad* partial_loads(int thread) {
+    return partial_loads_.data() + static_cast<std::size_t>(thread) * state_.size();
+  }
+  void end_loads();
 
  private:
   struct Particle {
@@ -148,12 +183,17 @@ class PsmField {
     double eps[2] = {0.0, 0.0};
   };
   void require_finalized(const char* what) const;
-  /// Rigid-body velocity of particle p at the centre of cell (i, j), minimum image on periodic axes.
-  void solid_velocity(std::int32_t p, int i, int j, double& ux, double& uy) const {
+  /// Lever arm from particle p's centre to the centre of cell (i, j), minimum image on periodic axes.
+  void arm(std::int32_t p, int i, int j, double& rx, double& ry) const {
     const Particle& s = state_[static_cast<std::size_t>(p)];
-    double rx = i + 0.5 - s.cx, ry = j + 0.5 - s.cy;
+    rx = i + 0.5 - s.cx;
+    ry = j + 0.5 - s.cy;
     if (periodic_x_) rx -= nx_ * std::round(rx / nx_);
     if (periodic_y_) ry -= ny_ * std::round(ry / ny_);
+  }
+  /// Rigid-body velocity v + omega x r of particle p at lever arm (rx, ry).
+  void rigid_velocity(std::int32_t p, double rx, double ry, double& ux, double& uy) const {
+    const Particle& s = state_[static_cast<std::size_t>(p)];
     ux = s.vx - s.omega * ry;
     uy = s.vy + s.omega * rx;
   }
@@ -171,6 +211,8 @@ class PsmField {
   std::vector<std::uint32_t> row_start_;  // ny + 1
   std::vector<Particle> state_;
   std::vector<ParticleLoad> loads_;
+  std::vector<ParticleLoad> partial_loads_;  // threads x particles (scratch of the stream-collide pass)
+  int partial_threads_ = 0;
 };
 
 }  // namespace runout::lbm
