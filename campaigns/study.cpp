@@ -286,8 +286,11 @@ Study parse_study(const ojson& doc, const std::filesystem::path& schema_path) {
     for (std::size_t k = 0; k < dims.size(); ++k)
       for (std::size_t p = 0; p < dims[k].paths.size(); ++p) {
         const json& v = dims[k].values[p][index[k]];
-        set_path(input, split_path(dims[k].paths[p]), v);
         labels[dims[k].paths[p]] = v;
+        // null: this entry leaves the field as the base has it, or to the case model's default (a derived
+        // value such as dem.dt_factor cannot be typed without changing it), so that one-at-a-time sweeps
+        // can be written as one zip group.
+        if (!v.is_null()) set_path(input, split_path(dims[k].paths[p]), v);
       }
     // A study's water group applies to its submerged runs; a dry run has none (its resolved case, and so
     // its id, must not depend on fluid settings it never uses).

@@ -79,6 +79,24 @@ TEST(Study, ZipVariesListsTogetherAndProductsWithVary) {
   EXPECT_EQ(s.runs[5].resolved_case["seed"], 2);
 }
 
+TEST(Study, NullInAZipLeavesTheBaseOrDefaultValue) {
+  // A one-at-a-time sweep as one zip group: null keeps the field as the base has it or, when the base does
+  // not set it, the case model's (derived) default.
+  const Study s = parse(R"({"name": "o", "description": "d",
+      "base": {"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 5, "seed": 1},
+      "zip": [{"dem.dt_factor": [null, 0.005, null], "contact.rolling_friction": [null, null, 0.2]}]})");
+  ASSERT_EQ(s.runs.size(), 3u);
+  const Study plain = parse(R"({"name": "p", "description": "d",
+      "base": {"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 5, "seed": 1}})");
+  EXPECT_EQ(s.runs[0].id, plain.runs[0].id);  // all null: the base case itself
+  EXPECT_EQ(s.runs[0].resolved_case["dem"]["dt_factor"], plain.runs[0].resolved_case["dem"]["dt_factor"]);
+  EXPECT_EQ(s.runs[1].resolved_case["dem"]["dt_factor"], 0.005);
+  EXPECT_EQ(s.runs[1].resolved_case["contact"]["rolling_friction"],
+            plain.runs[0].resolved_case["contact"]["rolling_friction"]);
+  EXPECT_EQ(s.runs[2].resolved_case["contact"]["rolling_friction"], 0.2);
+  EXPECT_EQ(s.runs[1].labels["contact.rolling_friction"], nullptr);
+}
+
 TEST(Study, NestedPathsAndDefaultsAreResolvedAndIdsIgnoreKeyOrderAndNumberSpelling) {
   const Study a = parse(R"({"name": "n", "description": "d",
       "base": {"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 5},

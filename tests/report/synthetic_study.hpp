@@ -23,6 +23,8 @@ struct SyntheticRun {
   std::map<std::string, double> metrics;
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> series;  // name -> (t, value)
   std::map<double, std::pair<std::vector<double>, std::vector<double>>> profiles;     // t_tau_c -> (x_m, h_m)
+  std::string labels_json = "{}";  // study_runs.labels_json: the varied paths and this run's values
+  std::string id;                  // run id; empty: derived from volume, fluid and seed
 };
 
 class SyntheticDatabase {
@@ -43,9 +45,10 @@ class SyntheticDatabase {
     s.run();
     int position = 0;
     for (const auto& r : runs) {
-      const std::string id = name + "-" + r.fluid + "-" +
-                             std::to_string(static_cast<long long>(r.volume_cm3)) + "-s" +
-                             std::to_string(r.seed);
+      const std::string id = !r.id.empty() ? r.id
+                                           : name + "-" + r.fluid + "-" +
+                                                 std::to_string(static_cast<long long>(r.volume_cm3)) + "-s" +
+                                                 std::to_string(r.seed);
       const std::string case_json =
           "{\"aspect_ratio\":0.2,\"fluid\":\"" + r.fluid +
           "\",\"grains\":{\"scale\":1},\"seed\":" + std::to_string(r.seed) +
@@ -59,8 +62,8 @@ class SyntheticDatabase {
         ins.bind(4, nullptr);
       ins.run();
       auto link = connection_.prepare(
-          "INSERT INTO study_runs (study, run_id, position, labels_json) VALUES (?1, ?2, ?3, '{}')");
-      link.bind(1, name).bind(2, id).bind(3, position++);
+          "INSERT INTO study_runs (study, run_id, position, labels_json) VALUES (?1, ?2, ?3, ?4)");
+      link.bind(1, name).bind(2, id).bind(3, position++).bind(4, r.labels_json);
       link.run();
       for (const auto& [metric, value] : r.metrics) {
         auto m = connection_.prepare(
@@ -79,7 +82,8 @@ class SyntheticDatabase {
       for (const auto& [t, outline] : r.profiles)
         for (std::size_t k = 0; k < outline.first.size(); ++k) {
           auto q = connection_.prepare(
-              "INSERT INTO profiles (run_id, t_tau_c, x_m, from_final_state, h_m) VALUES (?1, ?2, ?3, 0, ?4)");
+              "INSERT INTO profiles (run_id, t_tau_c, x_m, from_final_state, h_m) VALUES (?1, ?2, ?3, 0, "
+              "?4)");
           q.bind(1, id).bind(2, t).bind(3, outline.first[k]).bind(4, outline.second[k]);
           q.run();
         }

@@ -1,8 +1,6 @@
 // `runout report|check` as a researcher meets them: exit codes (0 all evaluable claims pass, 3 a claim
 // fails, 2 bad input), well-formed md/csv/tex, and PNG figures when matplotlib is present.
 #include <gtest/gtest.h>
-
-#include "tests/support/run_cli.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +16,7 @@
 
 #include "report/output.hpp"
 #include "tests/report/design.hpp"
+#include "tests/support/run_cli.hpp"
 
 namespace {
 
@@ -249,8 +248,8 @@ TEST_F(ReportCli, TexIsBalancedAndRowsMatchTheirColumns) {
 /// Every figure of report/figures.py: a whole PNG each, and no temporary file left beside them.
 void expect_all_figures(const fs::path& out) {
   for (const char* f : {"fig3a_runout_evolution.png", "fig4a_ke_evolution.png", "fig3b_runout_final.png",
-                        "fig4b_ke_total.png", "fig_table1_aoa.png", "fig5_pore_pressure.png", "fig6_froude.png",
-                        "fig7_profiles.png"}) {
+                        "fig4b_ke_total.png", "fig_table1_aoa.png", "fig5_pore_pressure.png",
+                        "fig6_froude.png", "fig7_profiles.png"}) {
     const std::string png = read(out / f);
     ASSERT_GT(png.size(), 1000u) << f;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
@@ -315,6 +314,66 @@ TEST_F(ReportCli, OutDrawsPorePressureFroudeAndProfileFiguresFromTheirData) {
   expect_all_figures(out);
   EXPECT_EQ(r.out.find("Traceback"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("Warning"), std::string::npos) << r.out;
+}
+
+// report/accuracy.py on a one-at-a-time study: the first run's point is the reference, the all-null point the
+// default, errors are seed means minus the reference, the noise floor is the default's seed sd, the cost is
+// rest + collapse wall time. Numbers chosen so that every cell can be checked by hand.
+TEST_F(ReportCli, AccuracyTableAgainstTheReferenceWithTheNoiseFloor) {
+  using runout::report::testing::SyntheticRun;
+  std::string why;
+  const std::string python = runout::report::find_python_with_matplotlib(why);
+  if (python.empty()) GTEST_SKIP() << "matplotlib absent (" << why << ")";
+  const auto make = [](const std::string& id, int seed, const std::string& dx, double runout, double ke,
+                       double t_peak, double cost) {
+    SyntheticRun r;
+    r.volume_cm3 = 2500;
+    r.fluid = "water";
+    r.seed = seed;
+    r.id = id;
+    r.labels_json = "{\"seed\":" + std::to_string(seed) + ",\"water.dx_m\":" + dx + "}";
+    r.metrics = {{"runout_norm", runout},
+                 {"ke_peak_norm", ke},
+                 {"t_ke_peak_tau_c", t_peak},
+                 {"wall_time_rest_s", 0.25 * cost},
+                 {"wall_time_collapse_s", 0.75 * cost}};
+    return r;
+  };
+  // Default on seeds 1-3: run-out 0.40, 0.42, 0.44 (mean 0.42, sd 0.02); KE 0.010, 0.012, 0.014; t 2, 3, 4.
+  const std::vector<SyntheticRun> runs = {
+      make("ref", 1, "5e-05", 0.45, 0.011, 3.5, 4000.0), make("d1", 1, "null", 0.40, 0.010, 2.0, 250.0),
+      make("d2", 2, "null", 0.42, 0.012, 3.0, 250.0), make("d3", 3, "null", 0.44, 0.014, 4.0, 250.0),
+      make("coarse", 1, "0.0002", 0.30, 0.020, 1.5, 20.0)};
+  const fs::path db = database({{"accuracy", runs}});
+  const fs::path out = dir_ / "accuracy";
+  const auto r = runout::testing::run_cli(python,
+                                          (fs::path(RUNOUT_SOURCE_DIR) / "report" / "accuracy.py").string() +
+                                              " --db " + db.string() + " --out " + out.string(),
+                                          true);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string md = read(out / "accuracy.md");
+  // | point | runs done | cost | means x3 | errors x3 |
+  EXPECT_NE(md.find("| water.dx_m = 5e-05 (reference) | 1 / 1 | 4e+03 | 0.45 | 0.011 | 3.5 | - | - | - |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| default (default) | 3 / 3 | 250 | 0.42 | 0.012 | 3 | -0.03 | 0.001 | -0.5 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| water.dx_m = 0.0002 | 1 / 1 | 20 | 0.3 | 0.02 | 1.5 | -0.15 | 0.009 | -2 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| noise floor (default, seed sd) | | | 0.02 | 0.002 | 1 |"), std::string::npos) << md;
+  const std::string png = read(out / "accuracy_pareto.png");
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  // A study that is not in the database: exit 2, named.
+  const auto bad =
+      runout::testing::run_cli(python,
+                               (fs::path(RUNOUT_SOURCE_DIR) / "report" / "accuracy.py").string() + " --db " +
+                                   db.string() + " --study nosuch --out " + out.string(),
+                               true);
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--study nosuch"), std::string::npos) << bad.output;
 }
 
 }  // namespace
