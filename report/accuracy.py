@@ -20,9 +20,11 @@ import json
 import math
 import os
 import pathlib
-import sqlite3
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from figures import BadInput, connect_readonly  # noqa: E402  (the same read-only database access)
 
 METRICS = (
     ("runout_norm", "run-out (L_f - L_i)/L_i"),
@@ -30,19 +32,6 @@ METRICS = (
     ("t_ke_peak_tau_c", "t of KE peak / tau_c"),
 )
 COST = ("wall_time_rest_s", "wall_time_collapse_s")
-
-
-class BadInput(Exception):
-    pass
-
-
-def connect_readonly(path):
-    p = pathlib.Path(path)
-    if not p.is_file():
-        raise BadInput(f"--db {path}: no such database file")
-    con = sqlite3.connect(p.resolve().as_uri() + "?mode=ro", uri=True)
-    con.execute("PRAGMA busy_timeout = 10000")
-    return con
 
 
 def point_key(labels):
