@@ -10,11 +10,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "apps/commands.hpp"
 #include "collapse/case_identity.hpp"
 #include "collapse/case_spec.hpp"
+#include "collapse/checkpoint.hpp"
 #include "collapse/collapse_run.hpp"
 #include "collapse/dem_setup.hpp"
 #include "collapse/errors.hpp"
@@ -89,10 +91,14 @@ std::string code_version_for_keys() {
 }
 
 int simulate(const std::string& case_path, const std::string& out_dir, const std::string& column_dir,
-             bool dump, bool quiet) {
+             bool dump, bool quiet, bool resume) {
   const int rank = rank_of_world();
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   nlohmann::json resolved;
   runout::CaseSpec spec{};
+  runout::CheckpointIdentity identity;
+  std::optional<runout::CheckpointInfo> checkpoint;
   try {
     spec = load_case(case_path, resolved);
     const std::filesystem::path out(out_dir);
@@ -105,6 +111,23 @@ int simulate(const std::string& case_path, const std::string& out_dir, const std
       const std::filesystem::path cdir(column_dir);
       if (std::filesystem::exists(cdir, ec) && !std::filesystem::is_directory(cdir, ec))
         throw runout::InputError("--column-dir", "\"" + column_dir + "\"", "exists and is not a directory");
+    }
+    identity = {runout::run_id(resolved), code_version_for_keys(), ranks, runout::omp_threads_here()};
+    if (resume) {
+      // Checkpoints are written on one rank only (every rank refuses alike: no rank waits for another).
+      if (ranks > 1)
+        throw runout::InputError("--resume", std::to_string(ranks) + " MPI ranks",
+                                 "a run resumes on one MPI rank only (checkpoints are written on one rank)");
+      // A checkpoint of another case or code would continue another run: refused as bad input. Without one
+      // (or with an incomplete one) the run starts from the beginning.
+      std::string why;
+      checkpoint = runout::find_checkpoint(out, &why);
+      if (checkpoint) {
+        const std::string mismatch = runout::checkpoint_mismatch(*checkpoint, identity);
+        if (!mismatch.empty()) throw runout::InputError("--resume", "\"" + out_dir + "\"", mismatch);
+      } else {
+        std::cerr << "runout: --resume: " << why << "; starting from the beginning\n";
+      }
     }
   } catch (const runout::InputError& e) {
     if (rank == 0) std::cerr << "runout: error: " << case_path << ": " << e.what() << "\n";
@@ -121,8 +144,6 @@ int simulate(const std::string& case_path, const std::string& out_dir, const std
                                {"cxx_flags", RUNOUT_CXX_FLAGS},
                                {"host", hostname()},
                                {"start_utc", utc_now()}};
-  int ranks = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   provenance["mpi_ranks"] = ranks;
   provenance["threads"] = 1;  // LAMMPS runs one thread per rank (the package has no OPENMP styles)
   provenance["omp_num_threads_env"] = std::getenv("OMP_NUM_THREADS") ? std::getenv("OMP_NUM_THREADS") : "";
@@ -141,6 +162,11 @@ int simulate(const std::string& case_path, const std::string& out_dir, const std
     if (!column_dir.empty())
       options.column_cache = {column_dir, runout::preparation_key(resolved, code_version_for_keys())};
     options.provenance = &provenance;
+    options.identity = identity;
+    options.resume = checkpoint ? &*checkpoint : nullptr;
+    if (options.resume && !quiet)
+      std::cerr << "runout: resuming from " << checkpoint->dir.string() << " at t = " << checkpoint->t_tau_c
+                << " tau_c\n";
     const nlohmann::json metrics = runout::run_collapse(spec, options);
     if (rank == 0) {
       provenance["end_utc"] = utc_now();
@@ -351,6 +377,11 @@ int main(int argc, char** argv) {
                   "hashes every input of the preparation and the code version)");
   sim->add_flag("--dump", dump, "also write LAMMPS dumps to OUT/dump/ for visualisation");
   sim->add_flag("--quiet", quiet, "print nothing on success");
+  bool resume = false;
+  sim->add_flag(
+      "--resume", resume,
+      "continue from OUT/checkpoint (output.checkpoint_interval_tau_c) when it is there and belongs to "
+      "this case and code (else exit 2); without one, start from the beginning");
 
   auto* resolve = app.add_subcommand("resolve", "Print the resolved case (every default filled in) as JSON");
   resolve->add_option("case", case_path, "case JSON")->required();
@@ -406,7 +437,7 @@ int main(int argc, char** argv) {
 
   // The commands below drive LAMMPS (simulate, bench dem) or may run under mpirun: MPI for their lifetime.
   MpiEnvironment mpi(argc, argv);
-  if (*sim) return simulate(case_path, out_dir, column_dir, dump, quiet);
+  if (*sim) return simulate(case_path, out_dir, column_dir, dump, quiet, resume);
   if (*bench_dem_cmd || *bench_coupled_cmd) {
     try {
       return *bench_dem_cmd ? bench_dem(case_path, bench_tau_c, bench_json)

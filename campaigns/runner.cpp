@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -16,6 +17,7 @@
 
 #include "campaigns/child_process.hpp"
 #include "collapse/case_identity.hpp"
+#include "collapse/checkpoint.hpp"
 
 namespace runout::campaigns {
 namespace fs = std::filesystem;
@@ -202,6 +204,7 @@ struct ActiveRun {
   double last_renew = 0.0;
   double term_sent_at = -1.0;
   bool timed_out = false;
+  bool resumed = false;  // started with --resume from the checkpoint an earlier attempt left
 };
 
 class Runner {
@@ -295,6 +298,27 @@ class Runner {
     return false;
   }
 
+  /// The checkpoint an earlier attempt left in `dir`, when this attempt can continue from it: complete, its
+  /// input.json byte-identical to `input_text`, and written for this case, code, rank count and thread count
+  /// (a child refuses any other with exit 2; then the attempt starts afresh instead).
+  std::optional<CheckpointInfo> resumable_checkpoint(const fs::path& dir, const PlannedRun& spec,
+                                                     const std::string& input_text) const {
+    std::ifstream in(dir / "input.json", std::ios::binary);
+    if (!in) return std::nullopt;
+    std::ostringstream have;
+    have << in.rdbuf();
+    if (have.str() != input_text) return std::nullopt;
+    std::optional<CheckpointInfo> ckpt = find_checkpoint(dir);
+    if (!ckpt) return std::nullopt;
+    // The child's OpenMP threads: OMP_NUM_THREADS as the runner passes it on (1 when unset, see below).
+    const char* omp = std::getenv("OMP_NUM_THREADS");
+    const int threads = omp && std::atoi(omp) > 0 ? std::atoi(omp) : 1;
+    const CheckpointIdentity id{spec.id, opt_.code.commit + (opt_.code.dirty ? "+dirty" : ""),
+                                study_.settings.mpi_ranks, threads};
+    if (!checkpoint_mismatch(*ckpt, id).empty()) return std::nullopt;
+    return ckpt;
+  }
+
   void start(const PlannedRun& spec, const db::ClaimResult& claim) {
     ActiveRun a;
     a.run = &spec;
@@ -304,14 +328,27 @@ class Runner {
     if (timeout) a.deadline = a.started + *timeout;
     a.last_renew = a.started;
     ++summary_.executed;
+    std::optional<CheckpointInfo> resume;
     try {
       std::error_code ec;
-      fs::remove_all(a.dir, ec);  // outputs of an earlier attempt must not be ingested
-      fs::create_directories(a.dir);
       const fs::path input = a.dir / "input.json";
-      {
+      const std::string input_text = spec.resolved_case.dump(2) + "\n";
+      resume = resumable_checkpoint(a.dir, spec, input_text);
+      if (resume) {
+        // Outputs of an earlier attempt must not be ingested: all go but the checkpoint, the input and the
+        // fluid fields written before the checkpoint (the resumed run does not write those again).
+        std::vector<fs::path> stale;
+        for (const auto& e : fs::directory_iterator(a.dir)) {
+          const std::string name = e.path().filename().string();
+          const bool fields = name.rfind("fluid_t", 0) == 0 && e.path().extension() == ".vti";
+          if (name != kCheckpointDir && name != "input.json" && !fields) stale.push_back(e.path());
+        }
+        for (const auto& p : stale) fs::remove_all(p, ec);
+      } else {
+        fs::remove_all(a.dir, ec);  // outputs of an earlier attempt must not be ingested
+        fs::create_directories(a.dir);
         std::ofstream out(input);
-        out << spec.resolved_case.dump(2) << "\n";
+        out << input_text;
         if (!out) throw std::runtime_error("cannot write " + input.string());
       }
       SpawnSpec s;
@@ -326,6 +363,8 @@ class Runner {
         s.argv.push_back("--column-dir");
         s.argv.push_back((opt_.work_dir / "columns").string());
       }
+      if (resume) s.argv.push_back("--resume");
+      a.resumed = resume.has_value();
       s.env_defaults = {{"OMP_NUM_THREADS", "1"}};
       s.env.emplace_back("RUNOUT_PROGRESS_FILE", (a.dir / "progress").string());
       s.stdout_path = a.dir / "stdout.log";
@@ -338,7 +377,10 @@ class Runner {
       say("FAIL", spec, std::string("could not start: ") + e.what());
       return;
     }
-    say("run ", spec, "attempt " + std::to_string(claim.attempt) + " (" + claim.decision.reason + ")");
+    std::ostringstream resumed;
+    if (resume) resumed << ", resumed from its checkpoint at t = " << resume->t_tau_c << " tau_c";
+    say("run ", spec,
+        "attempt " + std::to_string(claim.attempt) + " (" + claim.decision.reason + resumed.str() + ")");
     active_.push_back(std::move(a));
   }
 
@@ -376,6 +418,9 @@ class Runner {
   void finish(ActiveRun& a, int status, double now) {
     const db::RunEnd end{opt_.code, status, now - a.started};
     walls_.push_back(end.wall_s);
+    // A resumed attempt that the child refused (2) or that failed (1) does not resume again: the next
+    // attempt starts afresh. One ended by a signal (interrupted, killed) keeps its checkpoint.
+    if (a.resumed && (status == 1 || status == 2)) remove_checkpoint(a.dir);
     if (status == 0 && !a.timed_out) {
       const db::CompleteResult r = store_.complete(a.run->id, runner_id_, a.dir, end);
       if (r.ingested) {

@@ -568,6 +568,18 @@ const std::vector<Param>& parameter_table() {
        "",
        "[ours] lbmcore/README.md",
        "PSM weighting: Noble-Torczynski (validated at tau 0.504) or linear"},
+      {"water.precision",
+       Kind::string,
+       "f64",
+       0,
+       0,
+       false,
+       false,
+       {"f64", "f32"},
+       "",
+       "[ours] lbmcore: double, or single storage of f - w (docs/VALIDATION.md)",
+       "population storage of the lattice, arithmetic in double either way (\"f64\", the default, is left "
+       "out of the resolved case and the run id)"},
       {"water.tank",
        Kind::string,
        "sized",
@@ -702,6 +714,18 @@ const std::vector<Param>& parameter_table() {
        "tau_c",
        "[ours]",
        "interval of LAMMPS dumps (only with --dump)"},
+      {"output.checkpoint_interval_tau_c",
+       Kind::number,
+       0.0,
+       0,
+       kInf,
+       false,
+       false,
+       {},
+       "tau_c",
+       "[ours]",
+       "checkpoint of the collapse every this long, for `runout simulate --resume` (0: none, and then left "
+       "out of the resolved case and the run id; docs/CASE.md, \"Checkpoints\")"},
 
       {"stop.settle_ke_threshold",
        Kind::number,
@@ -947,6 +971,15 @@ nlohmann::json resolve_case_json(const nlohmann::json& input) {
     resolved.erase("water");
   }
 
+  // Off, checkpoints are left out of the resolved case, so that every case without them keeps the resolved
+  // form and the run id it had before the field existed. On, they are part of the identity: the segment
+  // after each checkpoint starts with a LAMMPS setup, which changes the result's bits (docs/CASE.md).
+  if (resolved["output"]["checkpoint_interval_tau_c"].get<double>() == 0.0)
+    resolved["output"].erase("checkpoint_interval_tau_c");
+  // The same for the lattice's double-precision storage (the default; single storage changes the results).
+  if (resolved.contains("water") && resolved["water"]["precision"] == "f64")
+    resolved["water"].erase("precision");
+
   // Derived defaults.
   if (resolved["fluid"] == "water" && !find_path(input, "water.dx_m")) {
     // The authors' dx = 0.1 mm is r_min / 5; a reduced-grain model keeps the cells per radius.
@@ -987,7 +1020,7 @@ CaseSpec case_from_resolved(const nlohmann::json& r) {
   s.domain = {r["domain"]["length_factor"], r["domain"]["height_factor"]};
   const json& o = r["output"];
   s.output = {o["sample_interval_tau_c"], o["profile_times_tau_c"].get<std::vector<double>>(),
-              o["profile_dx_diameters"], o["dump_interval_tau_c"]};
+              o["profile_dx_diameters"], o["dump_interval_tau_c"], o.value("checkpoint_interval_tau_c", 0.0)};
   const json& st = r["stop"];
   s.stop = {st["settle_ke_threshold"], st["settle_hold_tau_c"], st["settle_after_tau_c"]};
   if (r.contains("water")) {
@@ -1011,6 +1044,7 @@ CaseSpec case_from_resolved(const nlohmann::json& r) {
                static_cast<int>(w["check_interval"].get<std::int64_t>()),
                w["vti_times_tau_c"].get<std::vector<double>>(),
                w["failure_plane_deg"]};
+    s.water.precision = w.value("precision", std::string("f64"));
   }
   const json& m = r["measure"];
   s.measure = {m["front_min_contacts"].get<int>(), m["contact_gap_tolerance"], m["aoa_time_tau_c"],

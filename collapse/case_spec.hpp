@@ -86,6 +86,7 @@ struct CaseSpec {
     int check_interval = 50;     // fluid steps
     std::vector<double> vti_times_tau_c;
     double failure_plane_deg = 45.0;
+    std::string precision = "f64";  // population storage: "f64" or "f32"
   } water;
 
   struct Output {
@@ -93,6 +94,7 @@ struct CaseSpec {
     std::vector<double> profile_times_tau_c;
     double profile_dx_diameters;
     double dump_interval_tau_c;
+    double checkpoint_interval_tau_c;  // 0: no checkpoints
   } output;
 
   struct Stop {

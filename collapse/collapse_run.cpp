@@ -12,6 +12,8 @@
 #include <limits>
 #include <sstream>
 
+#include "collapse/checkpoint.hpp"
+#include "collapse/collapse_state.hpp"
 #include "collapse/contact_law.hpp"
 #include "collapse/dem_setup.hpp"
 #include "collapse/deposition.hpp"
@@ -33,10 +35,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-struct Energies {
-  double translational = 0.0, rotational = 0.0, potential = 0.0;
-};
-
 /// Kinetic energy of discs per metre of depth: 1/2 m v^2 + 1/2 (1/2 m r^2) omega^2 (disc inertia; LAMMPS's
 /// compute erotate/sphere would use the sphere's 2/5). Potential m g y above the base.
 Energies energies(const GrainState& s, const std::vector<bool>* mask, double g) {
@@ -49,15 +47,6 @@ Energies energies(const GrainState& s, const std::vector<bool>* mask, double g) 
   }
   return e;
 }
-
-/// Measurements of one snapshot.
-struct Snapshot {
-  double t_tau_c = 0.0;
-  measure::Extent front;   // from discs with >= front_min_contacts contacts to the main mass
-  std::vector<bool> main;  // the main mass
-  std::size_t n_main = 0;
-  Energies all, main_mass;  // main_mass: grains with >= front_min_contacts contacts to the main mass
-};
 
 Snapshot measure_snapshot(const GrainState& s, const CaseSpec& spec, double t_tau_c) {
   Snapshot snap;
@@ -74,12 +63,6 @@ Snapshot measure_snapshot(const GrainState& s, const CaseSpec& spec, double t_ta
   snap.main_mass = energies(s, &qualifying, spec.dem.gravity);
   return snap;
 }
-
-struct Profile {
-  double t_tau_c;
-  bool from_final_state;
-  std::vector<double> x, h;
-};
 
 Profile surface(const GrainState& s, const std::vector<bool>& main, double dx, double t_tau_c,
                 bool final_state) {
@@ -165,13 +148,27 @@ Scene make_scene(const CaseSpec& spec, const CaseGeometry& geo, const DemParamet
   return sc;
 }
 
+constexpr const char* kEndWallFix = "end";
+
 std::vector<std::string> wall_commands(const CaseSpec& spec, const CaseGeometry& geo,
                                        const DemParameters& dem, const Scene& sc, double friction_deg) {
   return {
       wall_fix_command(kBaseFix, spec.walls, dem.tsuji_walls, friction_deg, "yplane 0 NULL"),
       wall_fix_command(kLeftWallFix, spec.walls, dem.tsuji_walls, friction_deg, "xplane 0 NULL"),
-      wall_fix_command("end", spec.walls, dem.tsuji_walls, friction_deg, "xplane NULL " + num(sc.L_box)),
+      wall_fix_command(kEndWallFix, spec.walls, dem.tsuji_walls, friction_deg,
+                       "xplane NULL " + num(sc.L_box)),
       wall_fix_command(kGateFix, spec.walls, dem.tsuji_walls, friction_deg, "xplane NULL " + num(geo.L_i))};
+}
+
+/// The end wall of a submerged run: grains and fluid share the tank's.
+std::string tank_end_wall_command(const CaseSpec& spec, const DemParameters& dem, const FluidPlan& plan) {
+  return wall_fix_command(kEndWallFix, spec.walls, dem.tsuji_walls, spec.walls.friction_deg,
+                          "xplane NULL " + num(plan.tank_length));
+}
+
+/// True when `command` defines the fix `id` ("fix <id> ...").
+bool defines_fix(const std::string& command, const char* id) {
+  return command.rfind("fix " + std::string(id) + " ", 0) == 0;
 }
 
 /// With several ranks, LAMMPS's even split of the long box would leave the column on one rank: cut the box
@@ -509,9 +506,7 @@ FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_
   if (plan.tank_length > sc.L_box)
     lmp.command("change_box all x final " + num(-pad) + " " + num(plan.tank_length + pad) + " units box");
   // Grains and fluid share the end wall of the tank.
-  lmp.commands({"unfix end",
-                wall_fix_command("end", spec.walls, dem.tsuji_walls, spec.walls.friction_deg,
-                                 "xplane NULL " + num(plan.tank_length)),
+  lmp.commands({std::string("unfix ") + kEndWallFix, tank_end_wall_command(spec, dem, plan),
                 "timestep " + num(plan.dt_dem), plan.fix_command});
   needs_setup = true;
   const long long steps =
@@ -520,6 +515,54 @@ FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_
   if (rest_steps) *rest_steps = steps;
   return plan;
 }
+
+namespace {
+
+/// The collapse's LAMMPS instance as it was when `ckpt` was written: the commands of load_column, the gate
+/// removed and, submerged, submerge_column's tank end wall, time step and coupling fix, in the same order, so
+/// that the fixes have the IDs, styles and order the writing instance had (their order is the order of their
+/// forces in the sum on each atom). The wall fixes and the pair's history fix take their contact histories
+/// from the restart (same ID and style); no fix is defined twice (a second definition of an ID would find no
+/// history left). Submerged: the coupling gets the saved lattice and state instead of a fresh fluid, and no
+/// coupled rest is run again. Checked against the fix list the checkpoint recorded.
+std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm comm,
+                                               const CheckpointInfo& ckpt, const std::string& lammps_log,
+                                               const FluidPlan* plan) {
+  const CaseGeometry geo = case_geometry(spec);
+  const DemParameters dem = derive_dem(spec);
+  const Scene sc = make_scene(spec, geo, dem);
+  // The log goes on after the interrupted run's (append), so lammps.log tells the whole story.
+  auto lmp = std::make_unique<LammpsSession>(comm, "");
+  if (!lammps_log.empty()) lmp->command("log \"" + lammps_log + "\" append");
+  if (ckpt.manifest.value("lammps_version", std::string()) != lmp->version())
+    throw SimulationError("the checkpoint in " + ckpt.dir.string() + " was written by LAMMPS " +
+                          ckpt.manifest.value("lammps_version", std::string("?")) + ", this is " +
+                          lmp->version());
+  lmp->command("read_restart \"" + (ckpt.dir / kCheckpointRestart).string() + "\"");
+  lmp->commands(dynamics_commands(dem.skin, dem.dt));
+  lmp->commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
+  for (const std::string& c : wall_commands(spec, geo, dem, sc, spec.walls.friction_deg))
+    if (!defines_fix(c, kGateFix) && !(plan && defines_fix(c, kEndWallFix))) lmp->command(c);
+  lmp->commands({sc.gravity, sc.guard, "thermo 1000000"});
+  balance_ranks(*lmp);
+  if (plan) {
+    lmp->commands(
+        {tank_end_wall_command(spec, dem, *plan), "timestep " + num(plan->dt_dem), plan->fix_command});
+    restore_coupling(*lmp, ckpt);
+  }
+  const std::vector<std::string> expected = ckpt.manifest.at("fixes").get<std::vector<std::string>>();
+  const std::vector<std::string> have = fix_list(*lmp);
+  if (have != expected) {
+    std::string a, b;
+    for (const auto& f : expected) a += (a.empty() ? "" : ", ") + f;
+    for (const auto& f : have) b += (b.empty() ? "" : ", ") + f;
+    throw SimulationError("the resumed instance's fixes (" + b + ") are not those of the checkpoint (" + a +
+                          ")");
+  }
+  return lmp;
+}
+
+}  // namespace
 
 nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   const auto t_start = Clock::now();
@@ -530,61 +573,113 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(options.comm, &rank);
   MPI_Comm_size(options.comm, &ranks);
-
-  PreparedColumn column = obtain_column(spec, options.comm, options.out_dir, options.column_cache);
-  if (options.provenance) {
-    (*options.provenance)["column_cache"] = to_string(column.cache);
-    (*options.provenance)["column_key"] = column.cache_key;
-    (*options.provenance)["column_entry"] = column.cache_entry;
-    (*options.provenance)["lammps_version"] = column.lmp->version();
-  }
-  LammpsSession& lmp = *column.lmp;
-  bool first = column.next_run_needs_setup;
-  double dt = dem.dt;  // the DEM step of the collapse (a submerged run divides the fluid step)
-
-  // 2b. Submerged: the closed tank, the coupling, and a coupled rest with the gate closed so that column and
-  //     water settle together under the buoyant weight (the column was relaxed dry: it is the dry twin's).
   const bool wet = spec.fluid == Fluid::water;
+  if (wet && ranks > 1)
+    throw SimulationError("a submerged run needs one MPI rank (fix lbm/psm is not decomposed); this has " +
+                          std::to_string(ranks));
+  // Checkpoints on one rank only: read_restart hands the atoms to the ranks by position, not in the order
+  // they had, so a resumed multi-rank run would not be bit-identical.
+  const double ckpt_interval = spec.output.checkpoint_interval_tau_c;
+  const bool checkpoints = ckpt_interval > 0.0 && ranks == 1;
+  if (ckpt_interval > 0.0 && ranks > 1 && rank == 0)
+    std::fprintf(
+        stderr,
+        "runout: output.checkpoint_interval_tau_c is ignored with %d MPI ranks (checkpoints are written "
+        "on one rank only)\n",
+        ranks);
+  const CheckpointInfo* resume = options.resume;
+  if (resume && ranks > 1) throw SimulationError("a run resumes from a checkpoint on one MPI rank only");
+
+  CollapseState st;  // what the loop below carries from sample to sample (rank 0's)
+  std::unique_ptr<LammpsSession> session;
+  bool first = true;   // the next run needs LAMMPS's setup
+  double dt = dem.dt;  // the DEM step of the collapse (a submerged run divides the fluid step)
   FluidPlan plan;
-  double rest_wall_s = 0.0;
-  long long rest_steps = 0;
-  if (wet) {
-    if (ranks > 1)
-      throw SimulationError("a submerged run needs one MPI rank (fix lbm/psm is not decomposed); this has " +
-                            std::to_string(ranks));
-    const auto t_rest = Clock::now();
-    plan = submerge_column(spec, lmp, first, &rest_steps);
-    dt = plan.dt_dem;
-    rest_wall_s = seconds_since(t_rest);
+  if (wet) plan = plan_fluid(spec, geo, dem);
+
+  if (resume) {
+    // 1-3 from the checkpoint: the column, the coupled rest and the collapse up to sample st.k.
+    st = read_checkpoint_state(*resume);
+    session = resume_instance(spec, options.comm, *resume, log_path(options.out_dir, "lammps.log"),
+                              wet ? &plan : nullptr);
+    if (session->step() != st.step)
+      throw SimulationError("the checkpoint's restart is at step " + std::to_string(session->step()) +
+                            ", its measurement state at step " + std::to_string(st.step));
+    if (wet) dt = plan.dt_dem;
+  } else {
+    PreparedColumn column = obtain_column(spec, options.comm, options.out_dir, options.column_cache);
+    session = std::move(column.lmp);
+    first = column.next_run_needs_setup;
+    st.deposited = column.deposited;
+    st.compaction_steps = column.compaction_steps;
+    st.relax_time_s = column.relaxation.time_s;
+    st.relax_steps = column.relaxation.steps;
+    st.relax_converged = column.relaxation.converged;
+    st.relax_final_ke_ratio = column.relaxation.final_ke_ratio;
+    st.preparation_wall_s = column.wall_s;
+    st.column_cache = to_string(column.cache);
+    st.column_key = column.cache_key;
+    st.column_entry = column.cache_entry;
+  }
+  LammpsSession* lmp = session.get();  // replaced when a checkpoint rebuilds the instance
+  if (options.provenance) {
+    (*options.provenance)["column_cache"] = st.column_cache;
+    (*options.provenance)["column_key"] = st.column_key;
+    (*options.provenance)["column_entry"] = st.column_entry;
+    (*options.provenance)["lammps_version"] = lmp->version();
+    (*options.provenance)["resumed"] = resume != nullptr;
+    if (resume) (*options.provenance)["resumed_from_t_tau_c"] = resume->t_tau_c;
   }
 
-  // Initial state: packing, dimensions, E_0 (dry weight, the paper's) and the buoyant one.
-  GrainState s0 = lmp.gather();
-  const ColumnStats initial = column_stats(s0, geo);
-  const double E_0 = rank == 0 ? energies(s0, nullptr, g).potential : 0.0;
   const double buoyant_share = wet ? 1.0 - spec.water.density / spec.grains.density : 1.0;
-  const double E_0_buoyant = E_0 * buoyant_share;
-  const double rest_ke_norm =
-      rank == 0 && wet ? (energies(s0, nullptr, g).translational + energies(s0, nullptr, g).rotational) / E_0
-                       : 0.0;
-  const WetContext wet_ctx{&spec, &geo, 15.0 * geo.mean_diameter};
-  std::vector<WetSample> wet_series;
-  Vortices vortices;
-  bool vortices_done = false, pore_done = false;
-  double pore_pressure_tau_c = std::numeric_limits<double>::quiet_NaN();
-  FixLbmPsm::Timers timers0;
-  if (wet) timers0 = fluid_fix(lmp).timers();
+  if (!resume) {
+    // 2b. Submerged: the closed tank, the coupling, and a coupled rest with the gate closed so that column
+    //     and water settle together under the buoyant weight (the column was relaxed dry: it is the dry
+    //     twin's).
+    if (wet) {
+      const auto t_rest = Clock::now();
+      plan = submerge_column(spec, *lmp, first, &st.rest_steps);
+      dt = plan.dt_dem;
+      st.rest_wall_s = seconds_since(t_rest);
+    }
 
-  // 3. Gate removed instantaneously; run to t_end or until settled.
-  lmp.command(std::string("unfix ") + kGateFix);
-  first = true;  // fixes changed: the next run needs LAMMPS's setup
-  if (options.dump) {
-    std::filesystem::create_directories(out / "dump");
-    const long long every = std::max(1LL, std::llround(spec.output.dump_interval_tau_c * geo.tau_c / dt));
-    lmp.command("dump grains all custom " + std::to_string(every) + " " +
-                (out / "dump" / "grains.*.txt").string() + " id x y vx vy omegaz radius");
+    // Initial state: packing, dimensions, E_0 (dry weight, the paper's) and the buoyant one.
+    const GrainState s0 = lmp->gather();
+    const ColumnStats initial = column_stats(s0, geo);
+    st.packing_box = initial.packing_box;
+    st.packing_bulk = initial.packing_bulk;
+    st.column_height = initial.height;
+    st.column_length = initial.length;
+    st.n_discs = s0.size();
+    if (rank == 0) {
+      const Energies e0 = energies(s0, nullptr, g);
+      st.E_0 = e0.potential;
+      if (wet) st.rest_ke_norm = (e0.translational + e0.rotational) / st.E_0;
+    }
+    st.pore_pressure_tau_c = std::numeric_limits<double>::quiet_NaN();
+    st.aoa = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), 0};
+    if (wet) {
+      const FixLbmPsm::Timers t = fluid_fix(*lmp).timers();
+      st.timers0 = {t.mapping_s, t.fluid_s, t.exchange_s, t.fluid_steps};
+    }
+
+    // 3. Gate removed instantaneously; run to t_end or until settled.
+    lmp->command(std::string("unfix ") + kGateFix);
+    first = true;  // fixes changed: the next run needs LAMMPS's setup
+    st.step0 = lmp->step();
   }
-  const long long step0 = lmp.step();
+  const double E_0 = st.E_0;
+  const double E_0_buoyant = E_0 * buoyant_share;
+  const WetContext wet_ctx{&spec, &geo, 15.0 * geo.mean_diameter};
+  if (options.dump) std::filesystem::create_directories(out / "dump");
+  auto define_dump = [&](LammpsSession& l) {
+    if (!options.dump) return;
+    const long long every = std::max(1LL, std::llround(spec.output.dump_interval_tau_c * geo.tau_c / dt));
+    l.command("dump grains all custom " + std::to_string(every) + " " +
+              (out / "dump" / "grains.*.txt").string() + " id x y vx vy omegaz radius");
+  };
+  define_dump(*lmp);
+  const long long step0 = st.step0;
   // Output times: the regular samples, the profile times and the angle-of-attack time, merged.
   std::vector<double> times;
   for (double t = 0.0; t <= spec.t_end_tau_c + 1e-12; t += spec.output.sample_interval_tau_c)
@@ -603,12 +698,10 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   times.erase(
       std::unique(times.begin(), times.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
       times.end());
+  if (resume && (st.k + 1 >= times.size() || std::abs(times[st.k] - resume->t_tau_c) > 1e-9))
+    throw SimulationError("the checkpoint's sample " + std::to_string(st.k) + " is not at t = " +
+                          std::to_string(resume->t_tau_c) + " tau_c in this case's output times");
 
-  std::vector<Snapshot> series;
-  std::vector<Profile> profiles;
-  measure::AngleOfAttack aoa{std::numeric_limits<double>::quiet_NaN(),
-                             std::numeric_limits<double>::quiet_NaN(), 0};
-  bool aoa_done = false, aoa_from_final = false;
   const double profile_dx = spec.output.profile_dx_diameters * geo.mean_diameter;
   // Angle of attack of a snapshot's front (docs/METRICS.md), from the free surface of its main mass.
   auto angle_at = [&](const GrainState& state, const Snapshot& snap) {
@@ -618,76 +711,117 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
                                     spec.measure.aoa_window_diameters * geo.mean_diameter);
   };
   std::string stop_reason = "t_end";
-  double quiet = 0.0, measure_s = 0.0;
+  // Wall time before this process (a resumed run's share of the interrupted one) plus this process's.
+  const double collapse_wall_before = st.collapse_wall_s, total_wall_before = st.total_wall_s;
+  int checkpoints_written = resume ? resume->manifest.value("checkpoints_written", 0) : 0;
+  const CheckpointIdentity identity = options.identity;
   const auto t_run = Clock::now();
   GrainState s;
-  for (std::size_t k = 0; k < times.size(); ++k) {
+  for (std::size_t k = resume ? st.k + 1 : 0; k < times.size(); ++k) {
     const long long target = step0 + std::llround(times[k] * geo.tau_c / dt);
-    run_steps(lmp, target - lmp.step(), first);
+    run_steps(*lmp, target - lmp->step(), first);
     const auto t_meas = Clock::now();
-    s = lmp.gather();
+    s = lmp->gather();
     bool stop = false;
     if (rank == 0) {
-      if (s.size() != s0.size())
+      if (s.size() != st.n_discs)
         throw SimulationError("grains left the simulation box at t = " + std::to_string(times[k]) + " tau_c");
       Snapshot snap = measure_snapshot(s, spec, times[k]);
       for (double tp : spec.output.profile_times_tau_c)
-        if (std::abs(tp - times[k]) < 1e-9) profiles.push_back(surface(s, snap.main, profile_dx, tp, false));
-      if (!aoa_done && std::abs(times[k] - spec.measure.aoa_time_tau_c) < 1e-9) {
-        aoa = angle_at(s, snap);
-        aoa_done = true;
+        if (std::abs(tp - times[k]) < 1e-9)
+          st.profiles.push_back(surface(s, snap.main, profile_dx, tp, false));
+      if (!st.aoa_done && std::abs(times[k] - spec.measure.aoa_time_tau_c) < 1e-9) {
+        st.aoa = angle_at(s, snap);
+        st.aoa_done = true;
       }
       if (wet) {
-        wet_series.push_back(measure_wet(wet_ctx, lmp, s, snap.main, snap.front.front_x));
-        if (!pore_done && std::abs(times[k] - 1.0) < 1e-9) {
-          pore_pressure_tau_c = wet_series.back().pore_pressure_norm;
-          pore_done = true;
+        st.wet_series.push_back(measure_wet(wet_ctx, *lmp, s, snap.main, snap.front.front_x));
+        if (!st.pore_done && std::abs(times[k] - 1.0) < 1e-9) {
+          st.pore_pressure_tau_c = st.wet_series.back().pore_pressure_norm;
+          st.pore_done = true;
         }
-        if (!vortices_done && std::abs(times[k] - 3.0) < 1e-9) {
-          vortices = find_vortices(wet_ctx, lmp, snap.front.front_x);
-          vortices_done = true;
+        if (!st.vortices_done && std::abs(times[k] - 3.0) < 1e-9) {
+          st.vortices = find_vortices(wet_ctx, *lmp, snap.front.front_x);
+          st.vortices_done = true;
         }
         for (double tv : spec.water.vti_times_tau_c)
           if (std::abs(tv - times[k]) < 1e-9) {
             char name[64];
             std::snprintf(name, sizeof name, "fluid_t%07.3f.vti", tv);
-            write_fluid_fields(lmp, (out / name).string());
+            write_fluid_fields(*lmp, (out / name).string());
           }
       }
       const double ke_main = snap.main_mass.translational + snap.main_mass.rotational;
       if (times[k] >= spec.stop.settle_after_tau_c && k > 0) {
         const double dt_sample = (times[k] - times[k - 1]);
-        quiet = ke_main < spec.stop.settle_ke_threshold * E_0 ? quiet + dt_sample : 0.0;
+        st.quiet = ke_main < spec.stop.settle_ke_threshold * E_0 ? st.quiet + dt_sample : 0.0;
       }
-      stop = spec.stop.settle_ke_threshold > 0.0 && quiet >= spec.stop.settle_hold_tau_c - 1e-9;
-      series.push_back(std::move(snap));
+      stop = spec.stop.settle_ke_threshold > 0.0 && st.quiet >= spec.stop.settle_hold_tau_c - 1e-9;
+      st.series.push_back(std::move(snap));
       if (options.progress) {
         std::fprintf(stderr, "\rrunout: t = %6.2f / %.2f tau_c, front %.4f m ", times[k], spec.t_end_tau_c,
-                     series.back().front.front_x);
+                     st.series.back().front.front_x);
         std::fflush(stderr);
       }
       if (!options.progress_file.empty()) write_progress(options.progress_file, times[k], spec.t_end_tau_c);
     }
-    measure_s += seconds_since(t_meas);
+    st.measure_s += seconds_since(t_meas);
     if (bcast_flag(stop, options.comm)) {
       stop_reason = "settled";
       break;
     }
+    // A checkpoint at the first sample at or after each multiple of the interval (t = 0 included: it saves
+    // the preparation and the coupled rest), never at the last one (the run is then as good as done).
+    // The run then goes on from the files it has just written, exactly as a resumed run does: instance
+    // rebuilt (resume_instance), measurement state read back, first segment with LAMMPS's setup. A live
+    // instance that wrote a restart and ran on with a setup would not match a rebuilt one: beyond the
+    // neighbour lists and the atom order a setup changes, this LAMMPS's fix wall/gran converts its Tsuji
+    // damping input again at every init (write_restart and every run with setup), so its walls' damping
+    // would drift with each checkpoint (docs/CAMPAIGNS.md, "Checkpoints and resume").
+    if (checkpoints && k + 1 < times.size() && times[k] >= st.next_checkpoint_tau_c - 1e-9) {
+      const auto t_ckpt = Clock::now();
+      st.k = k;
+      st.step = lmp->step();
+      st.next_checkpoint_tau_c = (std::floor(times[k] / ckpt_interval + 1e-9) + 1.0) * ckpt_interval;
+      st.collapse_wall_s = collapse_wall_before + seconds_since(t_run);
+      st.total_wall_s = total_wall_before + seconds_since(t_start);
+      CheckpointIdentity id = identity;
+      id.mpi_ranks = ranks;
+      const double ckpt_wall_before = st.checkpoint_wall_s;  // the state records the writes before this one
+      write_checkpoint(*lmp, wet, st, times[k], id, out, ++checkpoints_written);
+      lmp = nullptr;
+      session.reset();  // one instance (and one lattice) in memory at a time
+      const std::optional<CheckpointInfo> written = find_checkpoint(out);
+      if (!written)
+        throw SimulationError("the checkpoint just written to " + out.string() + " is not complete");
+      st = read_checkpoint_state(*written);
+      session = resume_instance(spec, options.comm, *written, log_path(options.out_dir, "lammps.log"),
+                                wet ? &plan : nullptr);
+      lmp = session.get();
+      define_dump(*lmp);
+      first = true;
+      st.checkpoint_wall_s = ckpt_wall_before + seconds_since(t_ckpt);
+    }
   }
   if (options.progress && rank == 0) std::fprintf(stderr, "\n");
-  const double run_wall_s = seconds_since(t_run);
-  const long long dem_steps = lmp.step() - step0;
+  const double run_wall_s = collapse_wall_before + seconds_since(t_run);
+  const double measure_s = st.measure_s;
+  const long long dem_steps = lmp->step() - step0;
   if (rank != 0) return json();
 
   // A settled run is final: profiles and the angle of attack asked for later are its last state.
-  const Snapshot& last = series.back();
+  const Snapshot& last = st.series.back();
   for (double tp : spec.output.profile_times_tau_c)
     if (tp > last.t_tau_c + 1e-9 && tp <= spec.t_end_tau_c)
-      profiles.push_back(surface(s, last.main, profile_dx, tp, true));
-  if (!aoa_done) {
-    aoa = angle_at(s, last);
+      st.profiles.push_back(surface(s, last.main, profile_dx, tp, true));
+  bool aoa_from_final = false;
+  if (!st.aoa_done) {
+    st.aoa = angle_at(s, last);
     aoa_from_final = true;
   }
+  const auto& series = st.series;
+  const auto& wet_series = st.wet_series;
+  const measure::AngleOfAttack& aoa = st.aoa;
 
   // Kinetic energy: peak and area under KE/E_0 against t/tau_c (trapezoids; zero after a settled stop).
   double ke_peak = 0.0, t_peak = 0.0, ke_area = 0.0;
@@ -701,23 +835,23 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   }
 
   const double L_f = last.front.front_x, H_f = last.front.height;
-  const double total_wall_s = seconds_since(t_start);
-  const double atom_steps = static_cast<double>(dem_steps) * static_cast<double>(s0.size());
+  const double total_wall_s = total_wall_before + seconds_since(t_start);
+  const double atom_steps = static_cast<double>(dem_steps) * static_cast<double>(st.n_discs);
   json metrics = json::object();
   auto put = [&](const std::string& name, const json& value, const std::string& unit,
                  const std::string& what) {
     metrics[name] = {{"value", value}, {"unit", unit}, {"description", what}};
   };
-  put("n_discs", s0.size(), "1", "grains in the column");
-  put("n_deposited", column.deposited, "1", "grains deposited before compaction and trimming");
-  put("packing_fraction", initial.packing_box, "1",
+  put("n_discs", st.n_discs, "1", "grains in the column");
+  put("n_deposited", st.deposited, "1", "grains deposited before compaction and trimming");
+  put("packing_fraction", st.packing_box, "1",
       "disc area / (L_i H_i) after relaxation (the bounding box, as the authors)");
-  put("packing_fraction_bulk", initial.packing_bulk, "1",
+  put("packing_fraction_bulk", st.packing_bulk, "1",
       "disc area fraction away from walls and top (3 d_max margins)");
   put("L_i", geo.L_i, "m", "initial column length (gate position), sqrt(V / a)");
   put("H_i", geo.H_i, "m", "initial column height, a L_i");
-  put("L_i_measured", initial.length, "m", "furthest grain edge of the relaxed column");
-  put("H_i_measured", initial.height, "m", "highest grain top of the relaxed column");
+  put("L_i_measured", st.column_length, "m", "furthest grain edge of the relaxed column");
+  put("H_i_measured", st.column_height, "m", "highest grain top of the relaxed column");
   put("tau_c", geo.tau_c, "s", "sqrt(H_i / g)");
   put("E_0", E_0, "J/m", "initial potential energy sum m g y (dry weight), per metre of depth");
   put("L_f", L_f, "m",
@@ -736,28 +870,35 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   put("t_end_tau_c_reached", last.t_tau_c, "tau_c", "last simulated time after gate removal");
   put("stop_reason", stop_reason, "", "\"t_end\" or \"settled\"");
   put("wall_time_s", total_wall_s, "s", "wall time of the whole run, deposition included");
-  put("wall_time_preparation_s", column.wall_s, "s", "deposition, compaction and relaxation");
+  put("wall_time_preparation_s", st.preparation_wall_s, "s", "deposition, compaction and relaxation");
   put("wall_time_collapse_s", run_wall_s, "s", "collapse phase (DEM and measurements)");
   put("wall_time_measure_s", measure_s, "s", "measurements and gathers during the collapse");
   put("dem_steps", dem_steps, "1", "DEM steps after gate removal");
-  put("dem_steps_preparation", column.compaction_steps + column.relaxation.steps, "1",
+  put("dem_steps_preparation", st.compaction_steps + st.relax_steps, "1",
       "DEM steps of compaction + relaxation");
-  put("preparation_converged", column.relaxation.converged, "bool",
+  put("preparation_converged", st.relax_converged, "bool",
       "the relaxation with friction reached its KE threshold before its time limit");
-  put("relaxation_ke_norm", column.relaxation.final_ke_ratio, "1", "KE / E_pot at the end of the relaxation");
+  put("relaxation_ke_norm", st.relax_final_ke_ratio, "1", "KE / E_pot at the end of the relaxation");
   put("dem_dt", dt, "s", "DEM time step (submerged: the fluid step / substeps)");
   put("contact_time_min", dem.contact_time_min, "s", "contact time of the smallest pair");
   put("atom_steps_per_s", atom_steps / std::max(1e-9, run_wall_s - measure_s), "1/s",
       "DEM throughput of the collapse phase, measurements excluded");
   put("mpi_ranks", ranks, "1", "MPI ranks of the LAMMPS run");
+  if (checkpoints) {  // only then: a run without checkpoints keeps the metrics it always had
+    put("checkpoints_written", checkpoints_written, "1",
+        "checkpoints of the collapse written (output.checkpoint_interval_tau_c), by this run and any it "
+        "resumed");
+    put("wall_time_checkpoint_s", st.checkpoint_wall_s, "s",
+        "writing the checkpoints and rebuilding the instance from them (counted in wall_time_collapse_s)");
+  }
   if (wet) {
     // Energies with the buoyant weight; KE peak/area as above (the dry-weight ones are the paper's).
     put("E_0_buoyant", E_0_buoyant, "J/m",
         "initial potential energy with the buoyant weight, E_0 (1 - rho_w/rho_s)");
     put("ke_peak_norm_buoyant", ke_peak / buoyant_share, "1", "peak of KE / E_0_buoyant");
     put("ke_total_norm_buoyant", ke_area / buoyant_share, "tau_c", "area under KE / E_0_buoyant");
-    put("rest_ke_norm", rest_ke_norm, "1", "KE / E_0 at the end of the coupled rest, gate closed");
-    put("pore_pressure_norm_tau_c", pore_pressure_tau_c, "1",
+    put("rest_ke_norm", st.rest_ke_norm, "1", "KE / E_0 at the end of the coupled rest, gate closed");
+    put("pore_pressure_norm_tau_c", st.pore_pressure_tau_c, "1",
         "mean excess pore pressure on the failure plane from the gate foot (water.failure_plane_deg) at "
         "tau_c, "
         "/ (rho_w g H_i); excess over the lid's mean pressure");
@@ -778,11 +919,11 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
     put("froude_above_0_4_tau_c", above, "tau_c", "time with Fr_d > 0.4 (hydroplaning, Harbitz 2003)");
     put("effective_stress_base_front_tau_c_Pa", sigma_tau_c, "Pa",
         "grains' normal force on the base within 15 d of the front / the window length, at tau_c");
-    put("vortices_front_3tau_c", vortices.count, "1",
+    put("vortices_front_3tau_c", st.vortices.count, "1",
         "vortices near the front at 3 tau_c: Q > (g' H_i)/H_i^2 regions of >= pi d^2 within H_i of the "
         "front");
-    put("vortex_peak_speed_3tau_c", vortices.peak_speed, "m/s", "peak fluid speed inside those vortices");
-    FixLbmPsm& fix = fluid_fix(lmp);
+    put("vortex_peak_speed_3tau_c", st.vortices.peak_speed, "m/s", "peak fluid speed inside those vortices");
+    FixLbmPsm& fix = fluid_fix(*lmp);
     const FixLbmPsm::Timers& t1 = fix.timers();
     put("lbm_tau", fix.units().tau(), "1", "relaxation time");
     put("lbm_dx", fix.units().dx(), "m", "lattice spacing");
@@ -796,8 +937,8 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
         "largest lattice speed seen (scans every water.check_interval fluid steps and at the samples)");
     put("umax_lattice_velocity", fix.units().max_lattice_velocity(), "1",
         "lattice velocity of the expected peak speed checked at start");
-    const double fluid_s = t1.fluid_s - timers0.fluid_s, map_s = t1.mapping_s - timers0.mapping_s,
-                 exch_s = t1.exchange_s - timers0.exchange_s;
+    const double fluid_s = t1.fluid_s - st.timers0.fluid_s, map_s = t1.mapping_s - st.timers0.mapping_s,
+                 exch_s = t1.exchange_s - st.timers0.exchange_s;
     const double step_s = std::max(1e-12, run_wall_s - measure_s);
     put("time_fraction_fluid", fluid_s / step_s, "1",
         "share of the collapse's stepping time in the fluid step");
@@ -805,9 +946,9 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
     put("time_fraction_exchange", exch_s / step_s, "1", "share in the force exchange");
     put("time_fraction_dem", std::max(0.0, step_s - fluid_s - map_s - exch_s) / step_s, "1",
         "share in LAMMPS DEM");
-    put("fluid_steps", t1.fluid_steps - timers0.fluid_steps, "1", "fluid steps after gate removal");
-    put("wall_time_rest_s", rest_wall_s, "s", "submerging and the coupled rest before the gate opens");
-    put("rest_dem_steps", rest_steps, "1", "DEM steps of the coupled rest");
+    put("fluid_steps", t1.fluid_steps - st.timers0.fluid_steps, "1", "fluid steps after gate removal");
+    put("wall_time_rest_s", st.rest_wall_s, "s", "submerging and the coupled rest before the gate opens");
+    put("rest_dem_steps", st.rest_steps, "1", "DEM steps of the coupled rest");
   }
 
   // Series and profiles.
@@ -839,12 +980,14 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   std::ostringstream prof;
   prof.precision(8);
   prof << "t_tau_c,from_final_state,x_m,h_m\n";
-  for (const auto& p : profiles)
+  for (const auto& p : st.profiles)
     for (std::size_t k = 0; k < p.x.size(); ++k)
       prof << p.t_tau_c << ',' << (p.from_final_state ? 1 : 0) << ',' << p.x[k] << ',' << p.h[k] << '\n';
   write_file(out / "series.csv", csv.str());
   write_file(out / "profiles.csv", prof.str());
   write_file(out / "metrics.json", metrics.dump(2) + "\n");
+  // The run is complete: its checkpoint can only repeat it (and a submerged one is large).
+  if (checkpoints || resume) remove_checkpoint(out);
   return metrics;
 }
 

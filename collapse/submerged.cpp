@@ -30,7 +30,7 @@ std::string words_for(const CaseSpec& spec, const FluidPlan& p) {
          std::to_string(p.substeps) + " collision " + w.collision + " les " + (w.les ? "yes" : "no") +
          " smagorinsky " + num(w.smagorinsky) + " hradius " + num(w.hradius) + " umax " + num(p.umax) +
          " buoyancy " + num(spec.dem.gravity) + " weighting " + w.weighting + " check " +
-         std::to_string(w.check_interval);
+         std::to_string(w.check_interval) + " precision " + w.precision;
 }
 }  // namespace
 

@@ -120,6 +120,7 @@ void FixLbmPsm::fluid_step() {
   auto t0 = Clock::now();
   psm.clear();
   tag_of_particle_.clear();
+  mapped_.clear();
   const double to_lattice_v = u.dt() / u.dx();
   const double nx = params_.nx, ny = params_.ny;
   const bool px = params_.xbound == FluidBound::periodic, py = params_.ybound == FluidBound::periodic;
@@ -135,8 +136,15 @@ void FixLbmPsm::fluid_step() {
     if (cx + r < 0.0 || cx - r > nx || cy + r < 0.0 || cy - r > ny) continue;  // outside the fluid
     const int k = static_cast<int>(tag_of_particle_.size());
     tag_of_particle_.push_back(static_cast<long>(atom->tag[i]));
-    psm.add_disc(k, cx, cy, r, atom->v[i][0] * to_lattice_v, atom->v[i][1] * to_lattice_v,
-                 atom->omega[i][2] * u.dt());
+    const MappedDisc d{static_cast<long>(atom->tag[i]),
+                       cx,
+                       cy,
+                       r,
+                       atom->v[i][0] * to_lattice_v,
+                       atom->v[i][1] * to_lattice_v,
+                       atom->omega[i][2] * u.dt()};
+    mapped_.push_back(d);
+    psm.add_disc(k, d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
   }
   psm.finalize();  // merge and order the covered cells here, so that the mapping timer holds all of it
   timers_.mapping_s += since(t0);
@@ -183,6 +191,50 @@ void FixLbmPsm::fluid_step() {
   }
   remaining_substeps_ = setup_.substeps;
   timers_.exchange_s += since(t0);
+}
+
+FixLbmPsm::State FixLbmPsm::state() const {
+  return {by_tag_, remaining_substeps_, stored_sum_, applied_sum_, timers_, max_lattice_velocity_, mapped_};
+}
+
+void FixLbmPsm::restore(lbm::Solver&& solver, State state) {
+  if (solver_) fail("restore: the fluid is already set up (restore before the first run)");
+  LbmPsmSetup setup;
+  try {
+    setup = make_lbm_psm_setup(params_, update->dt);
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+  // The saved lattice must be the one this fix command makes at this DEM step; anything else would
+  // continue another run.
+  const lbm::SolverConfig& c = solver.config();
+  if (c.nx != setup.config.nx || c.ny != setup.config.ny || c.collision.tau != setup.config.collision.tau ||
+      c.collision.op != setup.config.collision.op || c.precision != setup.config.precision)
+    fail("restore: the saved lattice (" + std::to_string(c.nx) + " x " + std::to_string(c.ny) + ", tau " +
+         std::to_string(c.collision.tau) + ") is not the one of this fix (" +
+         std::to_string(setup.config.nx) + " x " + std::to_string(setup.config.ny) + ", tau " +
+         std::to_string(setup.config.collision.tau) + ")");
+  setup_ = std::move(setup);
+  solver_ = std::make_unique<lbm::Solver>(std::move(solver));
+  lbm::PsmField& psm = solver_->enable_psm(params_.weighting);
+  // The coverage of the last fluid step, in its order: the same cells and fractions as the saved run held.
+  psm.clear();
+  tag_of_particle_.clear();
+  for (std::size_t k = 0; k < state.mapped.size(); ++k) {
+    const MappedDisc& d = state.mapped[k];
+    tag_of_particle_.push_back(d.tag);
+    psm.add_disc(static_cast<int>(k), d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+  }
+  psm.finalize();
+  mapped_ = std::move(state.mapped);
+  by_tag_ = std::move(state.by_tag);
+  remaining_substeps_ = state.remaining_substeps;
+  stored_sum_ = state.stored_sum;
+  applied_sum_ = state.applied_sum;
+  timers_ = state.timers;
+  max_lattice_velocity_ = state.max_lattice_velocity;
+  dt_dem_ = update->dt;
+  nevery = setup_.substeps;
 }
 
 FixLbmPsm::Load FixLbmPsm::load_of(long tag) const {

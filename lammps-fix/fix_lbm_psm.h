@@ -11,6 +11,10 @@
 //
 // One MPI rank: with several the fix stops at init (the lattice is not decomposed; docs/fix_lbm_psm.md says
 // how it would follow LAMMPS's domain decomposition).
+//
+// Not restart-aware through LAMMPS: the program that owns the instance saves the lattice
+// (lbm::Solver::save_checkpoint) and state(), and gives both back to a fresh fix with restore() (runout's
+// collapse checkpoints, collapse/checkpoint.hpp).
 #pragma once
 
 #include <array>
@@ -72,6 +76,28 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   double lattice_x(double x) const { return (x - params_.x0) / params_.dx; }
   double lattice_y(double y) const { return (y - params_.y0) / params_.dx; }
 
+  /// A disc as the last fluid step mapped it (lattice units: centre, hydrodynamic radius, velocity, spin).
+  struct MappedDisc {
+    long tag = 0;
+    double cx = 0.0, cy = 0.0, r = 0.0, vx = 0.0, vy = 0.0, omega = 0.0;
+  };
+  /// Everything post_force, end_of_step and the owner's readers use besides the lattice, between two DEM
+  /// steps: with the lattice it continues a run exactly.
+  struct State {
+    std::vector<Load> by_tag;  // loads applied on the next sub-steps (index = atom tag)
+    long remaining_substeps = 0;
+    std::array<double, 2> stored_sum{}, applied_sum{};
+    Timers timers;
+    double max_lattice_velocity = 0.0;
+    std::vector<MappedDisc> mapped;  // the last mapping: replayed into the PSM field (solid fractions)
+  };
+  State state() const;
+  /// Gives a fix that has not run yet the lattice and state of a saved run (the same fix command and DEM
+  /// step; the lattice's grid, operator, precision and tau are checked against this fix's). The PSM coverage
+  /// of the last fluid step is rebuilt from state.mapped, so that readers of the solid fraction see what the
+  /// saved run saw.
+  void restore(lbm::Solver&& solver, State state);
+
  private:
   void fail(const std::string& message);
   void fluid_step();
@@ -82,6 +108,7 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   std::unique_ptr<lbm::Solver> solver_;
   std::vector<Load> by_tag_;  // index = atom tag
   std::vector<long> tag_of_particle_;
+  std::vector<MappedDisc> mapped_;       // the discs of the last mapping (state() saves them)
   long remaining_substeps_ = 0;          // DEM steps that will still receive the stored loads
   std::array<double, 2> stored_sum_{};   // sum of the stored loads (their total force)
   std::array<double, 2> applied_sum_{};  // total force added by the last post_force

@@ -7,7 +7,8 @@ include_directories(${PROJECT_SOURCE_DIR})
 # Plain C++ units of the collapse library: no LAMMPS instance.
 add_executable(test_collapse_units
   collapse/test_measure.cpp collapse/test_case_spec.cpp collapse/test_contact_law.cpp
-  collapse/test_grain_sizes.cpp collapse/test_deposition.cpp collapse/test_case_identity.cpp)
+  collapse/test_grain_sizes.cpp collapse/test_deposition.cpp collapse/test_case_identity.cpp
+  collapse/test_collapse_state.cpp)
 target_link_libraries(test_collapse_units PRIVATE runout_collapse GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_collapse_units PRIVATE RUNOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_collapse_units PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
@@ -24,6 +25,16 @@ target_link_libraries(test_column_cache PRIVATE GTest::gtest GTest::gtest_main n
 target_compile_definitions(test_column_cache PRIVATE RUNOUT_EXE="$<TARGET_FILE:runout>")
 add_dependencies(test_column_cache runout)
 gtest_discover_tests(test_column_cache PROPERTIES LABELS long DISCOVERY_TIMEOUT 60)
+
+# Checkpoints of the collapse and `simulate --resume` (also through `runout run`): a run killed after a
+# checkpoint and resumed gives the uninterrupted run's outputs byte for byte, dry and submerged; checkpoints of
+# another case or code are refused. Runs the CLI as child processes (whole small collapses: label long).
+add_executable(test_checkpoint_resume collapse/test_checkpoint_resume.cpp)
+target_link_libraries(test_checkpoint_resume PRIVATE runout_campaigns GTest::gtest GTest::gtest_main
+                                                     nlohmann_json::nlohmann_json)
+target_compile_definitions(test_checkpoint_resume PRIVATE RUNOUT_EXE="$<TARGET_FILE:runout>")
+add_dependencies(test_checkpoint_resume runout)
+gtest_discover_tests(test_checkpoint_resume PROPERTIES LABELS long DISCOVERY_TIMEOUT 60 TIMEOUT 600)
 
 # fix lbm/psm: keyword parsing (quick), settling disc, momentum balance (validation; LAMMPS + lbmcore).
 add_executable(test_coupling_units coupling/test_lbm_psm_params.cpp)

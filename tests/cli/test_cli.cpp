@@ -102,7 +102,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "contact.restitution = 0.01"},
         BadCase{"fractional_seed",
                 R"({"volume_cm3": 1e4, "aspect_ratio": 0.2, "fluid": "none", "seed": 1.5, "t_end_tau_c": 1})",
-                "seed = 1.5"}),
+                "seed = 1.5"},
+        BadCase{"negative_checkpoint_interval",
+                std::string(kMinimal) + ", \"output\": {\"checkpoint_interval_tau_c\": -0.5}}",
+                "output.checkpoint_interval_tau_c = -0.5"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(BadInputFile, MissingCaseFile) {

@@ -7,7 +7,9 @@
 
 #include "collapse/case_spec.hpp"
 #include "collapse/contact_law.hpp"
+#include "collapse/dem_setup.hpp"
 #include "collapse/errors.hpp"
+#include "collapse/submerged.hpp"
 
 namespace runout {
 namespace {
@@ -111,12 +113,56 @@ TEST(CaseSpec, ValuesOutOfRangeNameFieldAndValue) {
       {{{"contact", {{"restitution", 1.5}}}}, "contact.restitution"},
       {{{"contact", {{"friction_deg", 90}}}}, "contact.friction_deg"},
       {{{"output", {{"profile_times_tau_c", {1, -2}}}}}, "output.profile_times_tau_c[1]"},
+      {{{"output", {{"checkpoint_interval_tau_c", -0.5}}}}, "output.checkpoint_interval_tau_c"},
+      {{{"output", {{"checkpoint_interval_tau_c", "often"}}}}, "output.checkpoint_interval_tau_c"},
   };
   for (const auto& c : cases) {
     json in = minimal();
     in.merge_patch(c.patch);
     const std::string msg = error_field(in, c.field);
     EXPECT_NE(msg.find(c.field), std::string::npos) << msg;
+  }
+}
+
+// Checkpoints off (the default, or 0 given) leave the resolved case, and so the run id, as they were before
+// the field existed; on, the interval is part of both (a run with checkpoints is another computation).
+TEST(CaseSpec, CheckpointIntervalIsOmittedWhenOffAndKeptWhenOn) {
+  const json off = resolve_case_json(minimal());
+  EXPECT_FALSE(off["output"].contains("checkpoint_interval_tau_c"));
+  EXPECT_DOUBLE_EQ(case_from_resolved(off).output.checkpoint_interval_tau_c, 0.0);
+  json in = minimal();
+  in["output"] = {{"checkpoint_interval_tau_c", 0}};
+  EXPECT_EQ(resolve_case_json(in), off);
+  in["output"] = {{"checkpoint_interval_tau_c", 0.5}};
+  const json on = resolve_case_json(in);
+  EXPECT_EQ(on["output"]["checkpoint_interval_tau_c"], 0.5);
+  EXPECT_EQ(resolve_case_json(on), on);
+  EXPECT_DOUBLE_EQ(case_from_resolved(on).output.checkpoint_interval_tau_c, 0.5);
+}
+
+// water.precision: the default double storage is left out of the resolved case (cases written before the
+// field keep their run ids); "f32" is kept and reaches the fix command; anything else is refused by name.
+TEST(CaseSpec, LatticePrecisionIsOmittedWhenDoubleAndReachesTheFixWhenSingle) {
+  json in = minimal();
+  in["fluid"] = "water";
+  const json f64 = resolve_case_json(in);
+  EXPECT_FALSE(f64["water"].contains("precision"));
+  EXPECT_EQ(case_from_resolved(f64).water.precision, "f64");
+  in["water"] = {{"precision", "f64"}};
+  EXPECT_EQ(resolve_case_json(in), f64);
+  in["water"] = {{"precision", "f32"}};
+  const json f32 = resolve_case_json(in);
+  EXPECT_EQ(f32["water"]["precision"], "f32");
+  EXPECT_EQ(resolve_case_json(f32), f32);
+  const CaseSpec spec = case_from_resolved(f32);
+  const FluidPlan plan = plan_fluid(spec, case_geometry(spec), derive_dem(spec));
+  EXPECT_NE(plan.fix_command.find(" precision f32"), std::string::npos) << plan.fix_command;
+  in["water"] = {{"precision", "f16"}};
+  try {
+    resolve_case_json(in);
+    ADD_FAILURE() << "f16 accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "water.precision");
   }
 }
 

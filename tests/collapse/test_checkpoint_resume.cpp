@@ -1,0 +1,274 @@
+// Checkpoints of the collapse phase (output.checkpoint_interval_tau_c) and `runout simulate --resume`: a run
+// killed with SIGKILL once it has written a checkpoint, then resumed, gives the outputs of the uninterrupted
+// run byte for byte (metrics.json apart from wall times, series.csv, profiles.csv, fluid fields), dry and
+// submerged; a checkpoint of another case or code is refused with exit 2 naming the mismatch; `runout run`
+// resumes an interrupted run from its checkpoint and records it in the provenance. Small cases (~300 coarse
+// discs, grain scale 4, 1.5-2 tau_c); every run is the real binary in a child process.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "campaigns/child_process.hpp"
+
+namespace runout {
+namespace {
+
+namespace fs = std::filesystem;
+using campaigns::ChildProcess;
+using campaigns::SpawnSpec;
+using nlohmann::json;
+
+// The column is shared by the dry and the submerged case (same preparation inputs), prepared once per test
+// through --column-dir. Both take a checkpoint every 0.5 tau_c (at t = 0, 0.5, 1, 1.5 dry; 0, 0.5, 1 wet).
+const char* kDry = R"({"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "seed": 7,
+  "t_end_tau_c": 2, "grains": {"scale": 4.0}, "output": {"checkpoint_interval_tau_c": 0.5}})";
+// The water of examples/small_wet.json, a short coupled rest; fluid fields written after the last checkpoint
+// (they show the lattice continued exactly).
+const char* kWet = R"({"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "water", "seed": 7,
+  "t_end_tau_c": 1.5, "grains": {"scale": 4.0},
+  "water": {"dx_m": 4e-4, "les": "smagorinsky", "target_lattice_velocity": 0.1, "rest_tau_c": 0.2,
+            "vti_times_tau_c": [1.25]},
+  "output": {"checkpoint_interval_tau_c": 0.5}})";
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "runout-ckpt-test-XXXXXX").string();
+    path_ = mkdtemp(tmpl.data());
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// `runout ARGS` in a child process, output to dir/<tag>.out and .err.
+std::unique_ptr<ChildProcess> start(const std::vector<std::string>& args, const fs::path& dir,
+                                    const std::string& tag) {
+  SpawnSpec s;
+  s.argv = {RUNOUT_EXE};
+  for (const auto& a : args) s.argv.push_back(a);
+  s.stdout_path = dir / (tag + ".out");
+  s.stderr_path = dir / (tag + ".err");
+  s.env_defaults = {{"OMP_NUM_THREADS", "1"}};
+  return std::make_unique<ChildProcess>(s);
+}
+
+int run(const std::vector<std::string>& args, const fs::path& dir, const std::string& tag) {
+  return start(args, dir, tag)->wait();
+}
+
+/// The sample time of OUT/checkpoint, or a negative number while there is none.
+double checkpoint_time(const fs::path& out) {
+  std::ifstream in(out / "checkpoint" / "manifest.json");
+  if (!in) return -1.0;
+  try {
+    return json::parse(in).at("t_tau_c").get<double>();
+  } catch (const json::exception&) {
+    return -1.0;  // published by rename, so never half written; guard anyway
+  }
+}
+
+/// Waits until `out` holds a checkpoint at t >= t_min, then kills the child with SIGKILL. False when the
+/// child ended first.
+bool kill_after_checkpoint(ChildProcess& child, const fs::path& out, double t_min) {
+  while (checkpoint_time(out) < t_min - 1e-9) {
+    if (child.poll()) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  child.signal_group(SIGKILL);
+  child.wait();
+  return true;
+}
+
+/// metrics.json without the wall-time metrics (the only ones that may differ).
+json metrics_of(const fs::path& out) {
+  json m = json::parse(std::ifstream(out / "metrics.json"));
+  for (auto it = m.begin(); it != m.end();) {
+    const std::string& k = it.key();
+    if (k.rfind("wall_time", 0) == 0 || k == "atom_steps_per_s" || k.rfind("time_fraction", 0) == 0)
+      it = m.erase(it);
+    else
+      ++it;
+  }
+  return m;
+}
+
+json provenance_of(const fs::path& out) { return json::parse(std::ifstream(out / "provenance.json")); }
+
+/// Uninterrupted run vs a run killed after its checkpoint at t >= kill_at and resumed: the same outputs
+/// (`extra_files` too).
+void expect_resume_is_bit_identical(const TempDir& dir, const std::string& name, const char* case_text,
+                                    double kill_at, const std::vector<std::string>& extra_files) {
+  const fs::path file = dir.path() / (name + ".json");
+  std::ofstream(file) << case_text;
+  const std::string cols = (dir.path() / "columns").string();
+  const fs::path whole = dir.path() / (name + "-whole"), killed = dir.path() / (name + "-killed");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(run({"simulate", file.string(), "--out", whole.string(), "--column-dir", cols, "--quiet"},
+                dir.path(), name + "-whole"),
+            0)
+      << read_file(dir.path() / (name + "-whole.err"));
+  const double whole_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_FALSE(fs::exists(whole / "checkpoint")) << "a finished run removes its checkpoint";
+
+  auto child = start({"simulate", file.string(), "--out", killed.string(), "--column-dir", cols, "--quiet"},
+                     dir.path(), name + "-killed");
+  ASSERT_TRUE(kill_after_checkpoint(*child, killed, kill_at)) << "the run ended before its checkpoint";
+  const double t_ckpt = checkpoint_time(killed);
+  const auto ckpt_bytes = [&] {
+    std::uintmax_t n = 0;
+    for (const auto& e : fs::directory_iterator(killed / "checkpoint")) n += fs::file_size(e.path());
+    return n;
+  }();
+
+  const auto t1 = std::chrono::steady_clock::now();
+  ASSERT_EQ(
+      run({"simulate", file.string(), "--out", killed.string(), "--resume"}, dir.path(), name + "-resume"), 0)
+      << read_file(dir.path() / (name + "-resume.err"));
+  const double resume_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  std::printf(
+      "%s: uninterrupted %.1f s; killed after the checkpoint at t = %.2f tau_c (%ju bytes), resumed in %.1f "
+      "s\n",
+      name.c_str(), whole_s, t_ckpt, ckpt_bytes, resume_s);
+  EXPECT_NE(read_file(dir.path() / (name + "-resume.err")).find("resuming from"), std::string::npos);
+
+  const json prov = provenance_of(killed);
+  EXPECT_EQ(prov.at("resumed"), true);
+  EXPECT_DOUBLE_EQ(prov.at("resumed_from_t_tau_c").get<double>(), t_ckpt);
+  EXPECT_EQ(provenance_of(whole).at("resumed"), false);
+  EXPECT_EQ(metrics_of(killed), metrics_of(whole));
+  for (const std::string f : {"series.csv", "profiles.csv"})
+    EXPECT_EQ(read_file(killed / f), read_file(whole / f)) << f << " differs";
+  for (const auto& f : extra_files) {
+    ASSERT_TRUE(fs::exists(whole / f)) << f;
+    EXPECT_EQ(read_file(killed / f), read_file(whole / f)) << f << " differs";
+  }
+  // Nothing left behind: the checkpoint goes with the finished run, so do the temporaries of the killed one.
+  for (const auto& e : fs::directory_iterator(killed))
+    EXPECT_EQ(e.path().filename().string().find("checkpoint"), std::string::npos) << e.path();
+}
+
+TEST(CheckpointResume, DryRunKilledAfterACheckpointResumesBitIdentically) {
+  TempDir dir;
+  expect_resume_is_bit_identical(dir, "dry", kDry, 0.5, {});
+}
+
+TEST(CheckpointResume, SubmergedRunKilledAfterACheckpointResumesBitIdentically) {
+  TempDir dir;
+  expect_resume_is_bit_identical(dir, "wet", kWet, 1.0, {"fluid_t001.250.vti"});
+}
+
+// A checkpoint that does not belong to the case, or to this code, is bad input (exit 2, the mismatch named,
+// nothing written); without a checkpoint, --resume starts from the beginning and says so.
+TEST(CheckpointResume, CheckpointOfAnotherCaseOrCodeIsRefused) {
+  TempDir dir;
+  const fs::path file = dir.path() / "dry.json";
+  std::ofstream(file) << kDry;
+  const fs::path killed = dir.path() / "killed";
+  auto child = start({"simulate", file.string(), "--out", killed.string(), "--column-dir",
+                      (dir.path() / "columns").string(), "--quiet"},
+                     dir.path(), "killed");
+  ASSERT_TRUE(kill_after_checkpoint(*child, killed, 0.0));
+
+  // Another case (another seed) in the same directory.
+  json other = json::parse(kDry);
+  other["seed"] = 8;
+  const fs::path other_file = dir.path() / "other.json";
+  std::ofstream(other_file) << other.dump();
+  const std::string before = read_file(killed / "checkpoint" / "manifest.json");
+  EXPECT_EQ(run({"simulate", other_file.string(), "--out", killed.string(), "--resume"}, dir.path(), "other"),
+            2);
+  const std::string err = read_file(dir.path() / "other.err");
+  EXPECT_NE(err.find("--resume"), std::string::npos) << err;
+  EXPECT_NE(err.find("another case"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(killed / "metrics.json"));
+  EXPECT_EQ(read_file(killed / "checkpoint" / "manifest.json"), before) << "a refused resume changes nothing";
+
+  // The right case, but a checkpoint written by other code.
+  json m = json::parse(before);
+  m["code_version"] = "0123456789ab";
+  std::ofstream(killed / "checkpoint" / "manifest.json") << m.dump(2);
+  EXPECT_EQ(run({"simulate", file.string(), "--out", killed.string(), "--resume"}, dir.path(), "code"), 2);
+  const std::string err_code = read_file(dir.path() / "code.err");
+  EXPECT_NE(err_code.find("written by code 0123456789ab"), std::string::npos) << err_code;
+
+  // No checkpoint at all: a fresh run (here only until its first checkpoint, then killed).
+  const fs::path fresh = dir.path() / "fresh";
+  auto from_start = start({"simulate", file.string(), "--out", fresh.string(), "--column-dir",
+                           (dir.path() / "columns").string(), "--resume"},
+                          dir.path(), "fresh");
+  ASSERT_TRUE(kill_after_checkpoint(*from_start, fresh, 0.0));
+  EXPECT_NE(read_file(dir.path() / "fresh.err").find("starting from the beginning"), std::string::npos)
+      << read_file(dir.path() / "fresh.err");
+}
+
+// `runout run` killed (-9) while its run has a checkpoint: the next `runout run` resumes that run from its
+// checkpoint (its provenance says so) and its outputs are those of an uninterrupted run of the same input.
+TEST(CheckpointResume, RunnerResumesAnInterruptedRunFromItsCheckpoint) {
+  TempDir dir;
+  json base = json::parse(kDry);
+  base.erase("seed");  // the study varies it
+  const fs::path study = dir.path() / "study.json";
+  std::ofstream(study) << json{
+      {"name", "ckpt"},
+      {"description", "checkpoint resume through the runner"},
+      {"base", base},
+      {"vary",
+       {{"seed", {7}}}}}.dump();
+  const fs::path db = dir.path() / "results.db";
+  auto runner = start({"run", study.string(), "--db", db.string()}, dir.path(), "runner1");
+  const fs::path runs = dir.path() / "results.runs" / "runs";
+  fs::path run_dir;
+  for (int i = 0; i < 60000 && run_dir.empty(); ++i) {  // the run directory appears when the run starts
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(runs, ec)) run_dir = e.path();
+    if (run_dir.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_FALSE(run_dir.empty()) << read_file(dir.path() / "runner1.err");
+  ASSERT_TRUE(kill_after_checkpoint(*runner, run_dir, 0.5)) << read_file(dir.path() / "runner1.out");
+  const double t_ckpt = checkpoint_time(run_dir);
+  // The runner's child dies with it (PR_SET_PDEATHSIG); give the signal a moment to land.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+
+  ASSERT_EQ(run({"run", study.string(), "--db", db.string()}, dir.path(), "runner2"), 0)
+      << read_file(dir.path() / "runner2.out") << read_file(dir.path() / "runner2.err");
+  EXPECT_NE(read_file(dir.path() / "runner2.out").find("resumed from its checkpoint"), std::string::npos)
+      << read_file(dir.path() / "runner2.out");
+  const json prov = provenance_of(run_dir);
+  EXPECT_EQ(prov.at("resumed"), true);
+  EXPECT_GE(prov.at("resumed_from_t_tau_c").get<double>(), t_ckpt - 1e-9);
+
+  const fs::path whole = dir.path() / "whole";
+  ASSERT_EQ(run({"simulate", (run_dir / "input.json").string(), "--out", whole.string(), "--quiet"},
+                dir.path(), "whole"),
+            0);
+  EXPECT_EQ(metrics_of(run_dir), metrics_of(whole));
+  EXPECT_EQ(read_file(run_dir / "series.csv"), read_file(whole / "series.csv"));
+  EXPECT_EQ(read_file(run_dir / "profiles.csv"), read_file(whole / "profiles.csv"));
+}
+
+}  // namespace
+}  // namespace runout
