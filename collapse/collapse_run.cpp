@@ -778,11 +778,20 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
     // neighbour lists and the atom order a setup changes, this LAMMPS's fix wall/gran converts its Tsuji
     // damping input again at every init (write_restart and every run with setup), so its walls' damping
     // would drift with each checkpoint (docs/CAMPAIGNS.md, "Checkpoints and resume").
-    if (checkpoints && k + 1 < times.size() && times[k] >= st.next_checkpoint_tau_c - 1e-9) {
+    //
+    // A submerged run does this once at t = 0 even without checkpoints: its walls were initialised for the
+    // coupled rest already, and the collapse's first setup would convert their Tsuji damping a second time
+    // (restitution 0.26 -> 0.83 on the base, side and end walls; test LammpsDefects.*). The rebuilt
+    // instance defines them afresh, so the collapse runs with the case's restitution. A dry run's walls
+    // are initialised once (at the collapse's first setup) and need nothing.
+    const bool at_checkpoint = checkpoints && times[k] >= st.next_checkpoint_tau_c - 1e-9;
+    if (k + 1 < times.size() && (at_checkpoint || (wet && k == 0))) {
       const auto t_ckpt = Clock::now();
       st.k = k;
       st.step = lmp->step();
-      st.next_checkpoint_tau_c = (std::floor(times[k] / ckpt_interval + 1e-9) + 1.0) * ckpt_interval;
+      st.next_checkpoint_tau_c = checkpoints
+                                     ? (std::floor(times[k] / ckpt_interval + 1e-9) + 1.0) * ckpt_interval
+                                     : std::numeric_limits<double>::infinity();
       st.collapse_wall_s = collapse_wall_before + seconds_since(t_run);
       st.total_wall_s = total_wall_before + seconds_since(t_start);
       CheckpointIdentity id = identity;
@@ -987,7 +996,7 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   write_file(out / "profiles.csv", prof.str());
   write_file(out / "metrics.json", metrics.dump(2) + "\n");
   // The run is complete: its checkpoint can only repeat it (and a submerged one is large).
-  if (checkpoints || resume) remove_checkpoint(out);
+  if (checkpoints || resume || wet) remove_checkpoint(out);
   return metrics;
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "atom.h"
@@ -66,8 +67,9 @@ Collision collide_pair(const CaseSpec& spec, double r1, double r2, double v, dou
       [v](const GrainState& s) { return (s.vx[1] - s.vx[0]) / v; });
 }
 
-/// A disc thrown at the base wall (wall contact law of the case).
-Collision collide_wall(const CaseSpec& spec, double r, double v, double dt) {
+/// A disc thrown at the base wall (wall contact law of the case). extra_inits: LAMMPS inits (`run 0`) of the
+/// wall fix before the collision's own setup.
+Collision collide_wall(const CaseSpec& spec, double r, double v, double dt, int extra_inits = 0) {
   const DemParameters dem = derive_dem(spec);
   LammpsSession lmp(MPI_COMM_WORLD, "");
   lmp.commands(box_commands(-0.02, 0.02, -0.02, 0.02, dem.skin, dt));
@@ -75,6 +77,7 @@ Collision collide_wall(const CaseSpec& spec, double r, double v, double dt) {
   lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
   lmp.command(
       wall_fix_command("base", spec.walls, dem.tsuji_walls, spec.walls.friction_deg, "yplane 0 NULL"));
+  for (int k = 0; k < extra_inits; ++k) lmp.command("run 0");
   lmp.command("velocity all set 0 " + num(-v) + " 0");
   return run_collision(
       lmp, dt, [](const GrainState& s) { return s.y[0] < s.r[0]; },
@@ -121,6 +124,22 @@ TEST(WallCollision, RestitutionAndContactTime) {
     EXPECT_NEAR(c.restitution, 0.26, 0.01) << "r = " << r;
     EXPECT_NEAR(c.contact_time, tc, 0.02 * tc + dt) << "r = " << r;
   }
+}
+
+// A defect of the packaged LAMMPS (29 Sep 2021): fix wall/gran converts its Tsuji damping input (the
+// restitution) into the damping coefficient inside init(), in place, so every further init (a run with
+// setup, write_restart) converts the converted value again and the wall's restitution drifts (0.26 ->
+// ~0.83 -> ~0.9). Pair contacts are not affected. The collapse therefore initialises every wall fix once
+// per instance (a submerged run rebuilds its instance at gate removal: collapse/collapse_run.cpp). This test
+// shows the defect is still there; when a LAMMPS without it is packaged, it fails and the workaround can go.
+TEST(WallCollision, ThisLammpsConvertsTheTsujiWallDampingAgainAtEveryInit) {
+  const CaseSpec spec = paper_case();
+  const double r = 0.7e-3;
+  const double tc = contact_time(spec.walls.kn, disc_mass(spec.grains.density, r), spec.walls.restitution);
+  EXPECT_NEAR(collide_wall(spec, r, 0.1, tc / 400.0, 0).restitution, 0.26, 0.01);
+  const double twice = collide_wall(spec, r, 0.1, tc / 400.0, 1).restitution;
+  EXPECT_GT(twice, 0.5) << "the second init no longer changes the wall damping: LAMMPS fixed?";
+  std::printf("[wall/gran tsuji] restitution after 1 init 0.26 (case), after 2 inits %.3f\n", twice);
 }
 
 // At the simulation's own time step (dt_factor of the contact time) the restitution still holds.
