@@ -388,6 +388,15 @@ inline int thread_index() {
 #endif
 }
 
+// The most threads a parallel region can have (1 without OpenMP).
+inline int max_threads() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
 }  // namespace
 
 // Bulk cells: pull the 9 incoming populations f_q(x) <- f_q*(x - c_q), add the force, collide, store. Row
@@ -751,11 +760,7 @@ template <class Op, class T>
 void Solver::step_with_storage(const Op& op, const T* src, T* dst) {
   if (psm_) psm_->finalize();  // a no-op when the caller finalized the mapping (and timed it as mapping)
   const bool with_psm = psm_ && !psm_->cells().empty();
-#ifdef _OPENMP
-  if (with_psm) psm_->begin_loads(omp_get_max_threads());
-#else
-  if (with_psm) psm_->begin_loads(1);
-#endif
+  if (with_psm) psm_->begin_loads(max_threads());
   if (!cell_fx_.empty()) {
     bulk_kernel<Op, true, true>(op, src, dst);
   } else if (cfg_.force_x != 0.0 || cfg_.force_y != 0.0) {
