@@ -37,5 +37,4 @@ add_subdirectory(db)
 add_subdirectory(report)         # tables, claims and figures from the results database; uses db only
 add_subdirectory(campaigns)
 add_subdirectory(apps)
-add_subdirectory(bench)          # measurements behind design choices (bench/README.md)
 add_subdirectory(tests)

@@ -22,6 +22,7 @@ struct BenchLbmOptions {
   int threads = 1;
   std::string op = "mrt";  // the paper's code runs MRT (docs: shared/notes/paper.md)
   std::string precision = "f64";
+  std::string streaming = "in-place";
   bool psm = false;
   int psm_discs = -1;  // -1: the paper's grain density, see below
   double psm_radius = 5.6;
@@ -54,6 +55,7 @@ int run_bench_lbm(const BenchLbmOptions& o) {
   c.les = o.op == "mrt-les";
   c.op = lbm::operator_from_string(c.les ? "mrt" : o.op);
   c.precision = lbm::precision_from_string(o.precision);
+  c.streaming = lbm::streaming_from_string(o.streaming);
   c.psm_radius = o.psm_radius;
   if (o.psm) {
     // The paper's 10,000 cm^3 column: ~5,400 grains on its 18.2 M-node grid (shared/notes/paper.md), i.e.
@@ -78,6 +80,7 @@ int run_bench_lbm(const BenchLbmOptions& o) {
       {"threads", r.result.threads},
       {"operator", o.op},
       {"precision", o.precision},
+      {"streaming", o.streaming},
       {"tau", o.tau},
       {"steps", o.steps},
       {"repeats", o.repeats},
@@ -88,13 +91,17 @@ int run_bench_lbm(const BenchLbmOptions& o) {
       {"bandwidth_before_gbs", r.bandwidth_before_gbs},
       {"bandwidth_after_gbs", r.bandwidth_after_gbs},
       {"bandwidth_detail_gbs",
-       {{"copy_write_allocate_counted", r.bandwidth.copy_gbs},
+       {{"copy", r.bandwidth.copy_gbs},
+        {"fill", r.bandwidth.fill_gbs},
+        {"fill_nontemporal", r.bandwidth.fill_nt_gbs},
         {"copy_nontemporal", r.bandwidth.copy_nt_gbs},
         {"copy9_nontemporal", r.bandwidth.copy9_nt_gbs},
         {"update9_in_place", r.bandwidth.update9_gbs}}},
+      {"write_allocate_observed", r.bandwidth.write_allocate_observed},
       {"bandwidth_array_bytes", r.bandwidth.array_bytes},
       {"llc_bytes", r.bandwidth.llc_bytes},
       {"nontemporal_stores", r.result.nontemporal_stores},
+      {"in_place_streaming", r.result.in_place_streaming},
       {"peak_gflops", r.peak.gflops},
       {"bytes_per_update", r.cost.bytes_per_update},
       {"flops_per_update", r.cost.flops_per_update},
@@ -111,9 +118,11 @@ int run_bench_lbm(const BenchLbmOptions& o) {
       {"mlups_cpu_time",
        static_cast<double>(r.result.updates) * r.result.threads / r.result.cpu_seconds / 1e6},
       {"load_average", load_average()}};
-  // Two population grids of 9 values per cell: a grid that fits in the last-level cache is not bounded by
-  // the DRAM bandwidth measured above, so its fraction of that bound can exceed 1 (flagged, not hidden).
-  const double working_set_bytes = 2.0 * 9.0 * (o.precision == "f32" ? 4.0 : 8.0) * o.nx * o.ny;
+  // One (in place) or two population grids of 9 values per cell: populations that fit in the last-level
+  // cache are not bounded by the DRAM bandwidth measured above, so their fraction of that bound can exceed 1
+  // (flagged, not hidden).
+  const double grids = r.result.in_place_streaming ? 1.0 : 2.0;
+  const double working_set_bytes = grids * 9.0 * (o.precision == "f32" ? 4.0 : 8.0) * o.nx * o.ny;
   const bool fits_in_llc = r.bandwidth.llc_bytes > 0 && working_set_bytes < r.bandwidth.llc_bytes;
   j["working_set_bytes"] = working_set_bytes;
   j["fits_in_llc"] = fits_in_llc;
@@ -123,9 +132,9 @@ int run_bench_lbm(const BenchLbmOptions& o) {
   }
   std::ostringstream s;
   s << std::fixed << std::setprecision(1);
-  s << "bench lbm: " << o.nx << " x " << o.ny << ", " << o.op << ", " << o.precision << ", "
-    << r.result.threads << " thread(s), tau " << std::setprecision(4) << o.tau << std::setprecision(1) << ", "
-    << o.steps << " steps x " << o.repeats << " repeats";
+  s << "bench lbm: " << o.nx << " x " << o.ny << ", " << o.op << ", " << o.precision << ", " << o.streaming
+    << " streaming, " << r.result.threads << " thread(s), tau " << std::setprecision(4) << o.tau
+    << std::setprecision(1) << ", " << o.steps << " steps x " << o.repeats << " repeats";
   if (o.psm) s << ", PSM " << c.psm_discs << " discs (" << 100.0 * covered << " % of the cells covered)";
   s << "\n  speed          " << r.result.mlups << " M updates/s (best; worst " << worst << ")\n"
     << "  bandwidth      " << r.bandwidth.best_gbs << " GB/s (" << r.bandwidth.best_kernel
@@ -133,8 +142,10 @@ int run_bench_lbm(const BenchLbmOptions& o) {
     << ")\n"
     << "  FMA peak       " << r.peak.gflops << " GFlop/s\n"
     << "  per update     " << r.cost.bytes_per_update << " B ("
-    << (r.result.nontemporal_stores ? "non-temporal stores" : "write-allocate counted") << "), "
-    << r.cost.flops_per_update << " flops (counted in source, FMA = 2)\n"
+    << (r.result.in_place_streaming   ? "in place"
+        : r.result.nontemporal_stores ? "non-temporal stores"
+                                      : "write-allocate counted")
+    << "), " << r.cost.flops_per_update << " flops (counted in source, FMA = 2)\n"
     << "  bound          " << r.bound_mlups << " M updates/s (memory " << r.memory_bound_mlups << ", compute "
     << r.compute_bound_mlups << ")\n"
     << "  reached        " << 100.0 * r.fraction_of_bound << " % of the bound (load average "
@@ -162,6 +173,8 @@ Command add_bench_lbm(CLI::App& bench) {
       ->check(CLI::IsMember({"bgk", "trt", "mrt", "mrt-les"}));
   a->add_option("--precision", o->precision, "population storage (f32: shifted floats, double arithmetic)")
       ->check(CLI::IsMember({"f64", "f32"}));
+  a->add_option("--streaming", o->streaming, "in-place (AA pattern, default) or two-grid")
+      ->check(CLI::IsMember({"in-place", "two-grid"}));
   a->add_flag("--psm", o->psm, "with partially saturated cells (discs remapped every step)");
   a->add_option("--psm-discs", o->psm_discs, "number of PSM discs (default: the paper's grain density)")
       ->check(CLI::Range(0, 10000000));

@@ -176,6 +176,7 @@ BenchmarkResult benchmark_lbm(const BenchmarkConfig& bc) {
   cfg.collision.les = bc.les;
   cfg.collision.tau = bc.tau;
   cfg.precision = bc.precision;
+  cfg.streaming = bc.streaming;
   cfg.check_interval = 0;
   if (bc.steps < 1) throw ParameterError("benchmark steps = " + std::to_string(bc.steps) + " must be >= 1");
   if (bc.psm_discs < 0)
@@ -220,10 +221,12 @@ BenchmarkResult benchmark_lbm(const BenchmarkConfig& bc) {
   r.updates = static_cast<long>(bc.nx) * bc.ny * bc.steps;
   r.mlups = r.updates / r.seconds / 1e6;
   r.threads = max_threads();
-  r.nontemporal_stores = s.nontemporal_stores();
+  r.in_place_streaming = s.in_place_streaming();
+  r.nontemporal_stores = !r.in_place_streaming && s.nontemporal_stores();
   const double covered = static_cast<double>(r.psm_cells) / (static_cast<double>(bc.nx) * bc.ny);
   r.bytes_per_update =
-      kernel_cost(bc.op, bc.les, false, bc.precision, r.nontemporal_stores, covered).bytes_per_update;
+      kernel_cost(bc.op, bc.les, false, bc.precision, r.nontemporal_stores || r.in_place_streaming, covered)
+          .bytes_per_update;
   return r;
 }
 
@@ -302,12 +305,43 @@ MemoryBandwidth measure_memory_bandwidth(int threads, std::size_t array_bytes, i
     }
   }
   const double bytes = static_cast<double>(n) * sizeof(double);
-  // Plain copy: read a, write-allocate read of b, write b.
+  // Plain copy: read a, write b, and the write-allocate read of b where the processor does it.
   double t = best_seconds(repetitions, [&] {
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < ln; ++i) pb[i] = pa[i];
   });
-  r.copy_gbs = 3.0 * bytes / t / 1e9;
+  const double copy_seconds = t;
+#if defined(__SSE2__)
+  // The write-allocate probe: the same stores without loads (values not constant, so that the compiler
+  // cannot turn the loop into memset, whose large-size path uses non-temporal stores).
+  const double s = 1e-12;
+  t = best_seconds(repetitions, [&] {
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < ln; ++i) pb[i] = s * static_cast<double>(i);
+  });
+  r.fill_gbs = bytes / t / 1e9;
+  t = best_seconds(repetitions, [&] {
+#pragma omp parallel
+    {
+#pragma omp for schedule(static)
+      // Whole 64-byte lines per store where the vector unit has them (narrower streams combine slowly on
+      // some processors, which would make this reference, not the plain fill, the slow one).
+      for (long i = 0; i < ln; i += 8) {
+        const double x = s * static_cast<double>(i);
+#if defined(__AVX512F__)
+        _mm512_stream_pd(pb + i, _mm512_set_pd(x + 7 * s, x + 6 * s, x + 5 * s, x + 4 * s, x + 3 * s,
+                                               x + 2 * s, x + s, x));
+#else
+        for (int l = 0; l < 8; l += 2) _mm_stream_pd(pb + i + l, _mm_set_pd(x + (l + 1) * s, x + l * s));
+#endif
+      }
+      _mm_sfence();
+    }
+  });
+  r.fill_nt_gbs = bytes / t / 1e9;
+  r.write_allocate_observed = r.fill_gbs < 0.75 * r.fill_nt_gbs;
+#endif
+  r.copy_gbs = (r.write_allocate_observed ? 3.0 : 2.0) * bytes / copy_seconds / 1e9;
 #if defined(__SSE2__)
   t = best_seconds(repetitions, [&] {
 #pragma omp parallel
@@ -341,10 +375,12 @@ MemoryBandwidth measure_memory_bandwidth(int threads, std::size_t array_bytes, i
     }
   });
   r.update9_gbs = 2.0 * bytes / t / 1e9;
-  const std::pair<double, const char*> all[] = {{r.copy_gbs, "copy (write-allocate counted)"},
-                                                {r.copy_nt_gbs, "copy, non-temporal stores"},
-                                                {r.copy9_nt_gbs, "9-array copy, non-temporal stores"},
-                                                {r.update9_gbs, "9-array in-place update"}};
+  const std::pair<double, const char*> all[] = {
+      {r.copy_gbs,
+       r.write_allocate_observed ? "copy (write-allocate counted)" : "copy (no write-allocate observed)"},
+      {r.copy_nt_gbs, "copy, non-temporal stores"},
+      {r.copy9_nt_gbs, "9-array copy, non-temporal stores"},
+      {r.update9_gbs, "9-array in-place update"}};
   for (const auto& [gbs, name] : all) {
     if (gbs > r.best_gbs) {
       r.best_gbs = gbs;
@@ -397,7 +433,7 @@ FlopPeak measure_fma_peak(int threads, double seconds) {
   return r;
 }
 
-KernelCost kernel_cost(Operator op, bool les, bool forced, Precision precision, bool nontemporal,
+KernelCost kernel_cost(Operator op, bool les, bool forced, Precision precision, bool no_write_allocate,
                        double covered_fraction) {
   KernelCost c;
   c.collision_flops =
@@ -409,9 +445,10 @@ KernelCost kernel_cost(Operator op, bool les, bool forced, Precision precision, 
   const double shift = single ? 2.0 * d2q9::kQ : 0.0;
   const double pop_bytes = single ? sizeof(float) : sizeof(double);
   // 9 populations read + 9 written; the write-allocate read of the destination without streaming stores.
-  const double base_bytes = d2q9::kQ * pop_bytes * (nontemporal ? 2.0 : 3.0);
-  // A covered cell's record (PsmField::Cell, in grid order) is read and its force (2 doubles) written back.
-  c.psm_extra_bytes = static_cast<double>(sizeof(PsmField::Cell)) + 2.0 * sizeof(double);
+  const double base_bytes = d2q9::kQ * pop_bytes * (no_write_allocate ? 2.0 : 3.0);
+  // A covered cell's record (PsmField::Cell, 32 B, in grid order) is read; its force goes into per-thread
+  // per-particle loads that stay in cache (not counted).
+  c.psm_extra_bytes = static_cast<double>(sizeof(PsmField::Cell));
   c.flops_per_update = c.collision_flops + shift + covered_fraction * c.psm_extra_flops;
   c.bytes_per_update = base_bytes + covered_fraction * c.psm_extra_bytes;
   return c;
@@ -433,8 +470,8 @@ RooflineReport run_roofline(const BenchmarkConfig& config, int repeats) {
   rep.bandwidth = after.best_gbs > before.best_gbs ? after : before;
   const double covered =
       static_cast<double>(rep.result.psm_cells) / (static_cast<double>(config.nx) * config.ny);
-  rep.cost =
-      kernel_cost(config.op, config.les, false, config.precision, rep.result.nontemporal_stores, covered);
+  rep.cost = kernel_cost(config.op, config.les, false, config.precision,
+                         rep.result.nontemporal_stores || rep.result.in_place_streaming, covered);
   rep.memory_bound_mlups = rep.bandwidth.best_gbs * 1e9 / rep.cost.bytes_per_update / 1e6;
   rep.compute_bound_mlups = rep.peak.gflops * 1e9 / rep.cost.flops_per_update / 1e6;
   rep.bound_mlups = std::min(rep.memory_bound_mlups, rep.compute_bound_mlups);

@@ -13,7 +13,10 @@ namespace {
 
 constexpr char kMagic[8] = {'L', 'B', 'M', 'C', 'O', 'R', 'E', '1'};
 // Version 2 added the population storage precision (version 1 files are double precision and still read).
-constexpr std::uint32_t kVersion = 2;
+// Version 3 added the streaming pattern, the in-place layout and the in-place step's pending obstacle force;
+// versions 1 and 2 hold two-grid populations (post-collision, each direction in its own array) and are read
+// into the layout of the loading solver's streaming.
+constexpr std::uint32_t kVersion = 3;
 
 class Writer {
  public:
@@ -111,6 +114,8 @@ void Solver::save_checkpoint(const std::string& path) const {
   w.pod(c.max_lattice_velocity);
   w.pod(c.min_tau_minus_half);
   w.pod(static_cast<std::int32_t>(c.precision));
+  w.pod(static_cast<std::int32_t>(in_place_ ? Streaming::kInPlace : Streaming::kTwoGrid));
+  w.pod(static_cast<std::int32_t>(phase_));
   w.pod(step_);
   w.pod(num_obstacles_);
   w.pod(static_cast<std::uint64_t>(stride_));  // distance between the 9 population arrays below
@@ -122,6 +127,7 @@ void Solver::save_checkpoint(const std::string& path) const {
   w.vec(solid_);
   w.vec(cell_fx_);
   w.vec(cell_fy_);
+  w.vec(obstacle_force_next_);
   // Interpolated bounce-back links, sorted so that the file does not depend on hash order.
   std::vector<std::pair<std::uint64_t, double>> links(link_q_.begin(), link_q_.end());
   std::sort(links.begin(), links.end());
@@ -137,7 +143,7 @@ Solver Solver::load_checkpoint(const std::string& path) {
   Reader r(path);
   r.magic();
   const auto version = r.pod<std::uint32_t>();
-  if (version != kVersion && version != 1) {
+  if (version < 1 || version > kVersion) {
     throw IoError("checkpoint '" + path + "': version " + std::to_string(version) + ", this build reads " +
                   std::to_string(kVersion));
   }
@@ -176,6 +182,19 @@ Solver Solver::load_checkpoint(const std::string& path) {
       throw IoError("checkpoint '" + path + "': corrupt precision " + std::to_string(p));
     c.precision = static_cast<Precision>(p);
   }
+  int phase = 0;
+  bool natural_layout = true;  // each direction in its own array (two grids, or a version 1-2 file)
+  if (version >= 3) {
+    const auto st = r.pod<std::int32_t>();
+    phase = r.pod<std::int32_t>();
+    if ((st != static_cast<std::int32_t>(Streaming::kInPlace) &&
+         st != static_cast<std::int32_t>(Streaming::kTwoGrid)) ||
+        phase < 0 || phase > 1 || (st == static_cast<std::int32_t>(Streaming::kTwoGrid) && phase != 0))
+      throw IoError("checkpoint '" + path + "': corrupt streaming " + std::to_string(st) + " / layout " +
+                    std::to_string(phase));
+    c.streaming = static_cast<Streaming>(st);
+    natural_layout = c.streaming == Streaming::kTwoGrid;
+  }
   Solver s(c);
   s.step_ = r.pod<long>();
   s.num_obstacles_ = r.pod<int>();
@@ -192,6 +211,8 @@ Solver Solver::load_checkpoint(const std::string& path) {
   auto solid = r.vec<std::int32_t>(n);
   auto fx = r.vec<double>(n);
   auto fy = r.vec<double>(n);
+  auto force_next = version >= 3 ? r.vec<double>(2 * (static_cast<std::uint64_t>(s.num_obstacles_) + 1))
+                                 : std::vector<double>();
   const auto keys = r.vec<std::uint64_t>(9 * n);
   const auto values = r.vec<double>(9 * n);
   r.magic();
@@ -201,19 +222,30 @@ Solver Solver::load_checkpoint(const std::string& path) {
       fx.size() != s.cell_fx_.size() || fy.size() != s.cell_fy_.size())
     throw IoError("checkpoint '" + path + "': array sizes do not match the " + std::to_string(c.nx) + " x " +
                   std::to_string(c.ny) + " grid");
+  // A two-grid file read by an in-place solver goes into layout 0 (directions swapped).
+  const bool swap = natural_layout && s.in_place_;
   for (int q = 0; q < 9; ++q) {
+    const int to = swap ? d2q9::kOpp[q] : q;
     for (std::uint64_t idx = 0; idx < n; ++idx) {
       if (s.single_) {
-        s.g_[s.cur_][s.pop(q, idx)] = g[q * stride + idx];
+        s.g_[s.cur_][s.pop(to, idx)] = g[q * stride + idx];
       } else {
-        s.f_[s.cur_][s.pop(q, idx)] = f[q * stride + idx];
+        s.f_[s.cur_][s.pop(to, idx)] = f[q * stride + idx];
       }
     }
   }
+  s.phase_ = phase;
   s.solid_ = std::move(solid);
   s.cell_fx_ = std::move(fx);
   s.cell_fy_ = std::move(fy);
   s.dirty_ = true;
+  if (!s.link_q_.empty() && s.in_place_) s.use_two_grid();  // an old file with interpolated obstacles
+  if (!force_next.empty()) {
+    s.classify();  // sizes the obstacle forces; classify() zeroes them
+    if (force_next.size() != s.obstacle_force_next_.size())
+      throw IoError("checkpoint '" + path + "': corrupt pending obstacle force");
+    s.obstacle_force_next_ = std::move(force_next);
+  }
   return s;
 }
 

@@ -43,6 +43,14 @@ Precision precision_from_string(const std::string& name) {
   throw ParameterError("unknown precision '" + name + "' (expected f64 or f32)");
 }
 
+std::string to_string(Streaming s) { return s == Streaming::kTwoGrid ? "two-grid" : "in-place"; }
+
+Streaming streaming_from_string(const std::string& name) {
+  if (name == "in-place") return Streaming::kInPlace;
+  if (name == "two-grid") return Streaming::kTwoGrid;
+  throw ParameterError("unknown streaming '" + name + "' (expected in-place or two-grid)");
+}
+
 Operator operator_from_string(const std::string& name) {
   if (name == "bgk") return Operator::kBgk;
   if (name == "trt") return Operator::kTrt;
@@ -58,6 +66,10 @@ const char* side_name(Side s) {
 }
 
 bool is_zou_he(BoundaryType t) { return t == BoundaryType::kVelocity || t == BoundaryType::kPressure; }
+
+// Direction -> the array holding its post-collision population: the two grids, in-place layout 0.
+constexpr int kSameSlot[kQ] = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+constexpr const int* kSwappedSlot = kOpp.data();
 
 }  // namespace
 
@@ -107,6 +119,7 @@ Solver::Solver(SolverConfig config) : cfg_(std::move(config)) {
   }
   n_ = static_cast<std::size_t>(cfg_.nx) * cfg_.ny;
   single_ = cfg_.precision == Precision::kFloat32;
+  in_place_ = cfg_.streaming == Streaming::kInPlace;
   // Every population array starts on a 64-byte cache line (8 doubles or 16 floats), and consecutive arrays
   // are 7 lines apart modulo 4 KiB: with a stride that is a multiple of 4 KiB (any grid of 512 x 2^k cells)
   // the 9 arrays of both grids would all fall into the same L1 set (12 ways for 18+ streams, 4K aliasing of
@@ -116,12 +129,12 @@ Solver::Solver(SolverConfig config) : cfg_(std::move(config)) {
   const std::size_t line = 64 / elem, page = 4096 / elem, skew = 7 * line;
   stride_ = (n_ + line - 1) / line * line;
   stride_ += (skew + page - stride_ % page) % page;
-  if (single_) {
-    g_[0].assign(kQ * stride_, 0.0f);
-    g_[1].assign(kQ * stride_, 0.0f);
-  } else {
-    f_[0].assign(kQ * stride_, 0.0);
-    f_[1].assign(kQ * stride_, 0.0);
+  for (int grid = 0; grid < (in_place_ ? 1 : 2); ++grid) {
+    if (single_) {
+      g_[grid].assign(kQ * stride_, 0.0f);
+    } else {
+      f_[grid].assign(kQ * stride_, 0.0);
+    }
   }
   // Streaming stores pay off only when a grid does not fit in cache: measured on the development VM (1
   // thread) BGK 104 -> 90 MLUPS at 512^2 (19 MB per grid) but 58 -> 74 at 1024^2 (75 MB) and 68 -> 95 at
@@ -141,6 +154,7 @@ void Solver::set_solid(int i, int j, int obstacle_id) {
                          ") is outside the " + std::to_string(cfg_.nx) + " x " + std::to_string(cfg_.ny) +
                          " grid");
   }
+  if (in_place_ && phase_ == 1) to_local_layout();  // layout 1 depends on the geometry
   const std::size_t idx = index(i, j);
   const bool was_solid = solid_[idx] >= 0;
   solid_[idx] = obstacle_id < 0 ? -1 : obstacle_id;
@@ -163,6 +177,7 @@ void Solver::add_solid_disc(double cx, double cy, double r, int obstacle_id, boo
     }
   }
   if (!interpolated) return;
+  if (in_place_) use_two_grid();
   // Cut links: fluid node x outside, x + c_p inside; wall at x + q c_p, q the smallest root in (0, 1] of
   // |x + q c_p - C|^2 = r^2.
   for (int j = j0; j <= j1; ++j) {
@@ -256,6 +271,7 @@ void Solver::classify() {
     }
   }
   obstacle_force_.assign(2 * static_cast<std::size_t>(num_obstacles_), 0.0);
+  obstacle_force_next_.assign(obstacle_force_.size(), 0.0);
   dirty_ = false;
 }
 
@@ -399,28 +415,35 @@ inline int max_threads() {
 
 }  // namespace
 
-// Bulk cells: pull the 9 incoming populations f_q(x) <- f_q*(x - c_q), add the force, collide, store. Row
-// runs are processed in vectors of 8 cells (simd::VecD; the collision operators are written for a generic
-// number type) with a scalar head and tail. PSM-covered cells in a run are collided in the same pass
-// (psm_collide on the vector, the result selected lane by lane), so they are pulled only once.
+// Bulk cells: load the 9 incoming populations f_q(x) = src[read_offset[q] + x], add the force, collide,
+// store f*_q(x) to dst[write_offset[q] + x]. The offsets make one kernel of the three access patterns:
+//   two grids:          read  q * stride - (c_q . (1, nx)) (pull from x - c_q), write q * stride;
+//   in place, stream:   read  opp(q) * stride - (c_q . (1, nx)), write q * stride + (c_q . (1, nx)) (push to
+//                       x + c_q): a cell writes exactly the 9 slots it read, so cells are independent;
+//   in place, local:    read  q * stride, write opp(q) * stride.
+// Row runs are processed in vectors of 8 cells (simd::VecD; the collision operators are written for a
+// generic number type) with a scalar head and tail. PSM-covered cells in a run are collided in the same pass
+// (psm_collide_lanes on the vector: one fluid collision, the PSM result kept in the covered lanes), so they
+// are loaded only once.
 //
-// The destination grid is written once per step and not read again before the next one, so its stores can
-// bypass the cache (non-temporal): this removes the write-allocate read of grid B, 216 -> 144 bytes moved per
-// update in double precision (108 -> 72 B in single). The head runs up to a vector boundary so that every
-// vector store is aligned (64-byte aligned arrays, stride a multiple of 8 cells).
+// Two grids: the destination grid is written once per step and not read again before the next one, so its
+// stores can bypass the cache (non-temporal): this removes the write-allocate read of grid B, 216 -> 144
+// bytes moved per update in double precision (108 -> 72 B in single). The head runs up to a vector boundary
+// so that every vector store is aligned (64-byte aligned arrays, stride a multiple of 8 cells). In place, the
+// stores go to lines the cell has just read (no write-allocate, 144 B per update without streaming stores).
 template <class Op, bool kCellForce, bool kForce, class T>
-void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict dst) {
+void Solver::bulk_kernel(const Op& op_in, const T* src, T* dst, const std::ptrdiff_t* read_offset,
+                         const std::ptrdiff_t* write_offset, bool nontemporal) {
   using simd::VecD;
   constexpr int kL = simd::kLanes;
   constexpr int kLine = 64 / sizeof(T);  // cells per cache line of one population array
   const Op op = op_in;
   const int nx = cfg_.nx;
-  const std::size_t st = stride_;
   const double fx0 = cfg_.force_x, fy0 = cfg_.force_y;
   const double* cfx = cell_fx_.data();
   const double* cfy = cell_fy_.data();
   const long nruns = static_cast<long>(runs_.size());
-  const bool nt = nontemporal_ && LBMCORE_HAVE_SSE2;
+  const bool nt = nontemporal && LBMCORE_HAVE_SSE2;
   // Covered cells come sorted by grid index with per-row offsets (PsmField::finalize), so each row run
   // walks its own slice alongside its cells.
   const bool with_psm = psm_ && !psm_->cells().empty();
@@ -428,8 +451,8 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
   const std::uint32_t* row_start = with_psm ? psm_->row_start().data() : nullptr;
   const PsmWeighting weighting = with_psm ? psm_->weighting() : PsmWeighting::kNobleTorczynski;
   const double tau = cfg_.collision.tau;
-  std::ptrdiff_t off[kQ];
-  for (int q = 0; q < kQ; ++q) off[q] = static_cast<std::ptrdiff_t>(q * st) - (kCy[q] * nx + kCx[q]);
+  std::ptrdiff_t off[kQ], woff[kQ];
+  for (int q = 0; q < kQ; ++q) off[q] = read_offset[q], woff[q] = write_offset[q];
 
   // One cell (head, tail); psm: its covered-cell record or null, whose force goes into loads.
   const auto scalar_cell = [&](std::size_t idx, const PsmField::Cell* psm, ParticleLoad* loads) {
@@ -450,7 +473,7 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
       op.template collide<kForce>(f, fx, fy);
     }
 #pragma GCC unroll 9
-    for (int q = 0; q < kQ; ++q) store_pop(dst, q, q * st + idx, f[q]);
+    for (int q = 0; q < kQ; ++q) store_pop(dst, q, woff[q] + idx, f[q]);
   };
 
 #pragma omp parallel
@@ -459,7 +482,10 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
     // (1/tau, ...) in registers instead of recomputing them for every vector.
     const Op vop = op;
     ParticleLoad* loads = with_psm ? psm_->partial_loads(thread_index()) : nullptr;
-#pragma omp for schedule(static)
+    // Rows dealt round robin in blocks of 16 runs (~16 rows), not in one block per thread: grains lie at
+    // the bottom of the collapse's domain, and one contiguous block per thread gave all the PSM work to
+    // thread 0 (2 threads, MRT+LES+PSM: 311 M/s against 445 without PSM; docs/PERFORMANCE.md).
+#pragma omp for schedule(static, 16)
     for (long r = 0; r < nruns; ++r) {
       const Run run = runs_[r];
       const std::size_t row = static_cast<std::size_t>(run.j) * nx;
@@ -496,16 +522,10 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
             covered[l] = -1;
             psm_cell_parameters(*psm_, *lane_cell[l], weighting, tau, b[l], usx[l], usy[l]);
           }
-          VecD g[kQ];
-#pragma GCC unroll 9
-          for (int q = 0; q < kQ; ++q) g[q] = f[q];
-          vop.template collide<kForce>(f, fx, fy);
-          VecD px, py;
-          psm_collide<kForce>(vop, g, fx, fy, vload(b), vload(usx), vload(usy), px, py);
           simd::VecMask mask;
           std::memcpy(&mask, covered, sizeof mask);
-#pragma GCC unroll 9
-          for (int q = 0; q < kQ; ++q) f[q] = mask ? g[q] : f[q];
+          VecD px, py;
+          psm_collide_lanes<kForce>(vop, f, fx, fy, vload(b), vload(usx), vload(usy), mask, px, py);
           for (int l = 0; l < kL; ++l) {
             if (lane_cell[l]) psm_->add_cell_load(loads, *lane_cell[l], -px[l], -py[l]);
           }
@@ -521,7 +541,7 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
           VecD f[kQ];
           collide_vector(a, f);
 #pragma GCC unroll 9
-          for (int q = 0; q < kQ; ++q) store_vec(dst + q * st + a, q, f[q], nt);
+          for (int q = 0; q < kQ; ++q) store_vec(dst + woff[q] + a, q, f[q], nt);
         }
       } else {
         // Single precision: 8 cells fill half a cache line. Two vectors make a whole line per population,
@@ -537,7 +557,7 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
 #pragma GCC unroll 9
           for (int q = 0; q < kQ; ++q) {
             vstore(line[q] + kL, f[q] - kW[q]);
-            store_line(reinterpret_cast<float*>(dst + q * st + a), line[q], nt);
+            store_line(reinterpret_cast<float*>(dst + woff[q] + a), line[q], nt);
           }
         }
       }
@@ -549,7 +569,7 @@ void Solver::bulk_kernel(const Op& op_in, const T* __restrict src, T* __restrict
   }
 }
 template <class T>
-void Solver::gather(const T* src, int i, int j, double* f, double* obs) const {
+void Solver::gather(const T* src, int i, int j, double* f, double* obs, const int* slot_of) const {
   const int nx = cfg_.nx, ny = cfg_.ny;
   const std::size_t idx = index(i, j);
   for (int q = 0; q < kQ; ++q) {
@@ -557,7 +577,7 @@ void Solver::gather(const T* src, int i, int j, double* f, double* obs) const {
     // Bounce-back from this cell's own outgoing population (half-way rule, Ladd 1994):
     // f_q(x) = f*_{-q}(x) + 6 w_q rho_0 c_q . u_wall, with rho_0 = 1.
     auto bounce = [&](double uwx, double uwy) {
-      return load_pop(src, kOpp[q], pop(kOpp[q], idx)) + 6.0 * kW[q] * (kCx[q] * uwx + kCy[q] * uwy);
+      return load_pop(src, kOpp[q], pop(slot_of[kOpp[q]], idx)) + 6.0 * kW[q] * (kCx[q] * uwx + kCy[q] * uwy);
     };
     bool done = false;
     if (si < 0 || si >= nx) {
@@ -606,7 +626,7 @@ void Solver::gather(const T* src, int i, int j, double* f, double* obs) const {
     if (sid >= 0) {
       // Obstacle link: bounce back; the obstacle receives (f*_{-q} + f_q) c_{-q} (momentum exchange).
       f[q] = bounce(0.0, 0.0);
-      if (!link_q_.empty()) {
+      if (!link_q_.empty()) {  // two grids only (slot_of is the identity)
         const auto it = link_q_.find(idx * kQ + kOpp[q]);
         if (it != link_q_.end()) {
           // Bouzidi et al. 2001, Eqs. 5-6, for the outgoing direction p = -q whose link is cut at fraction
@@ -627,16 +647,21 @@ void Solver::gather(const T* src, int i, int j, double* f, double* obs) const {
         }
       }
       if (obs) {
-        const double m = load_pop(src, kOpp[q], pop(kOpp[q], idx)) + f[q];
+        const double m = load_pop(src, kOpp[q], pop(slot_of[kOpp[q]], idx)) + f[q];
         obs[2 * sid] -= m * kCx[q];
         obs[2 * sid + 1] -= m * kCy[q];
       }
       continue;
     }
-    f[q] = load_pop(src, qs, pop(qs, sidx));
+    f[q] = load_pop(src, qs, pop(slot_of[qs], sidx));
   }
-  // A node on two Zou-He sides (a corner) takes the first in the order left, right, bottom, top; where a
-  // Zou-He side meets a wall the wall's bounce-back supplies the populations Zou-He treats as known.
+  apply_zou_he(i, j, f);
+}
+
+// A node on two Zou-He sides (a corner) takes the first in the order left, right, bottom, top; where a
+// Zou-He side meets a wall the wall's bounce-back supplies the populations Zou-He treats as known.
+void Solver::apply_zou_he(int i, int j, double* f) const {
+  const int nx = cfg_.nx, ny = cfg_.ny;
   if (i == 0 && is_zou_he(cfg_.boundary[0].type)) {
     zou_he(Side::kLeft, i, j, f);
   } else if (i == nx - 1 && is_zou_he(cfg_.boundary[1].type)) {
@@ -714,7 +739,7 @@ void Solver::generic_kernel(const Op& op, const T* src, T* dst) {
       const std::size_t idx = static_cast<std::size_t>(generic_[k]);
       const int i = static_cast<int>(idx % cfg_.nx), j = static_cast<int>(idx / cfg_.nx);
       double f[kQ];
-      gather(src, i, j, f, nobs ? local.data() : nullptr);
+      gather(src, i, j, f, nobs ? local.data() : nullptr, kSameSlot);
       op(f, force_x(idx), force_y(idx));
       for (int q = 0; q < kQ; ++q) store_pop(dst, q, pop(q, idx), f[q]);
     }
@@ -746,7 +771,7 @@ void Solver::psm_kernel(const Op& op, const T* src, T* dst) {
       if (e < 0) continue;
       const PsmField::Cell& c = cells[static_cast<std::size_t>(e)];
       double f[kQ];
-      gather(src, c.i, c.j, f, nullptr);
+      gather(src, c.i, c.j, f, nullptr, kSameSlot);
       double b, usx, usy, px, py;
       psm_cell_parameters(*psm_, c, w, tau, b, usx, usy);
       psm_collide<true>(op, f, force_x(idx), force_y(idx), b, usx, usy, px, py);
@@ -757,30 +782,202 @@ void Solver::psm_kernel(const Op& op, const T* src, T* dst) {
 }
 
 template <class Op, class T>
-void Solver::step_with_storage(const Op& op, const T* src, T* dst) {
-  if (psm_) psm_->finalize();  // a no-op when the caller finalized the mapping (and timed it as mapping)
+void Solver::in_place_generic_stream(const Op& op, T* a) {
+  const long ng = static_cast<long>(generic_.size());
+  const std::size_t nobs = obstacle_force_.size();
+  std::fill(obstacle_force_.begin(), obstacle_force_.end(), 0.0);
+  std::fill(obstacle_force_next_.begin(), obstacle_force_next_.end(), 0.0);
   const bool with_psm = psm_ && !psm_->cells().empty();
-  if (with_psm) psm_->begin_loads(max_threads());
-  if (!cell_fx_.empty()) {
-    bulk_kernel<Op, true, true>(op, src, dst);
-  } else if (cfg_.force_x != 0.0 || cfg_.force_y != 0.0) {
-    bulk_kernel<Op, false, true>(op, src, dst);
-  } else {
-    bulk_kernel<Op, false, false>(op, src, dst);  // no force anywhere: skip the Guo source
+  const int nx = cfg_.nx;
+#pragma omp parallel
+  {
+    std::vector<double> pulled(nobs, 0.0), pushed(nobs, 0.0);
+    ParticleLoad* loads = with_psm ? psm_->partial_loads(thread_index()) : nullptr;
+#pragma omp for schedule(static)
+    for (long k = 0; k < ng; ++k) {
+      const auto idx = static_cast<std::size_t>(generic_[static_cast<std::size_t>(k)]);
+      const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
+      double f[kQ];
+      gather(a, i, j, f, nobs ? pulled.data() : nullptr, kSwappedSlot);
+      collide_boundary_cell(op, idx, f, loads);
+      for (int p = 0; p < kQ; ++p) {
+        const Slot to = pushed_slot(p, i, j);
+        store_pop(a, p, to.pos, f[p] + to.added);
+        if (to.obstacle >= 0 && nobs) {
+          // The next step's momentum exchange on this link, (f*_p + f_{-p}) c_p with f_{-p} = f*_p
+          // (gather()).
+          pushed[2 * to.obstacle] += 2.0 * f[p] * kCx[p];
+          pushed[2 * to.obstacle + 1] += 2.0 * f[p] * kCy[p];
+        }
+      }
+    }
+#pragma omp critical(lbmcore_obstacle_force)
+    for (std::size_t k = 0; k < nobs; ++k) {
+      obstacle_force_[k] += pulled[k];
+      obstacle_force_next_[k] += pushed[k];
+    }
   }
-  generic_kernel(op, src, dst);
-  if (with_psm) {
-    psm_kernel(op, src, dst);
-    psm_->end_loads();
+}
+
+template <class Op, class T>
+void Solver::in_place_generic_local(const Op& op, T* a) {
+  const long ng = static_cast<long>(generic_.size());
+  const bool with_psm = psm_ && !psm_->cells().empty();
+  const int nx = cfg_.nx;
+#pragma omp parallel
+  {
+    ParticleLoad* loads = with_psm ? psm_->partial_loads(thread_index()) : nullptr;
+#pragma omp for schedule(static)
+    for (long k = 0; k < ng; ++k) {
+      const auto idx = static_cast<std::size_t>(generic_[static_cast<std::size_t>(k)]);
+      double f[kQ];
+      for (int q = 0; q < kQ; ++q) f[q] = load_pop(a, q, pop(q, idx));
+      apply_zou_he(static_cast<int>(idx % nx), static_cast<int>(idx / nx), f);
+      collide_boundary_cell(op, idx, f, loads);
+      for (int q = 0; q < kQ; ++q) store_pop(a, q, pop(kOpp[q], idx), f[q]);
+    }
   }
 }
 
 template <class Op>
-void Solver::step_with(const Op& op) {
+void Solver::collide_boundary_cell(const Op& op, std::size_t idx, double* f, ParticleLoad* loads) const {
+  const int e =
+      loads ? psm_->cell_entry(static_cast<int>(idx % cfg_.nx), static_cast<int>(idx / cfg_.nx)) : -1;
+  if (e < 0) {
+    op(f, force_x(idx), force_y(idx));
+    return;
+  }
+  const PsmField::Cell& c = psm_->cells()[static_cast<std::size_t>(e)];
+  double b, usx, usy, px, py;
+  psm_cell_parameters(*psm_, c, psm_->weighting(), cfg_.collision.tau, b, usx, usy);
+  psm_collide<true>(op, f, force_x(idx), force_y(idx), b, usx, usy, px, py);
+  psm_->add_cell_load(loads, c, -px, -py);  // momentum the solid term gave the fluid, sign reversed
+}
+
+Solver::Slot Solver::pushed_slot(int p, int i, int j) const {
+  const int nx = cfg_.nx, ny = cfg_.ny;
+  int ti = i + kCx[p], tj = j + kCy[p], tq = p;
+  // gather()'s bounce-back: f_{-p}(x) = f*_p(x) + 6 w_{-p} c_{-p} . u_wall, in the cell's own slot of -p.
+  const auto bounce = [&](double uwx, double uwy, int obstacle) {
+    return Slot{pop(kOpp[p], index(i, j)), -6.0 * kW[p] * (kCx[p] * uwx + kCy[p] * uwy), obstacle};
+  };
+  if (ti < 0 || ti >= nx) {
+    const SideBoundary& b = cfg_.boundary[ti < 0 ? 0 : 1];
+    switch (b.type) {
+      case BoundaryType::kPeriodic:
+        ti = (ti + nx) % nx;
+        break;
+      case BoundaryType::kFreeSlip:
+        ti = i;
+        tq = kReflectX[tq];
+        break;
+      case BoundaryType::kWall:
+        return bounce(b.ux, b.uy, -1);
+      default:  // Zou-He: gather()'s placeholder, overwritten by zou_he()
+        return bounce(0.0, 0.0, -1);
+    }
+  }
+  if (tj < 0 || tj >= ny) {
+    const SideBoundary& b = cfg_.boundary[tj < 0 ? 2 : 3];
+    switch (b.type) {
+      case BoundaryType::kPeriodic:
+        tj = (tj + ny) % ny;
+        break;
+      case BoundaryType::kFreeSlip:
+        tj = j;
+        tq = kReflectY[tq];
+        break;
+      case BoundaryType::kWall:
+        return bounce(b.ux, b.uy, -1);
+      default:
+        return bounce(0.0, 0.0, -1);
+    }
+  }
+  const std::size_t t = index(ti, tj);
+  if (solid_[t] >= 0) return bounce(0.0, 0.0, solid_[t]);
+  return {pop(tq, t)};
+}
+
+void Solver::to_local_layout() {
+  if (!in_place_ || phase_ == 0) return;
+  std::vector<double> post(kQ * n_);
+  for (std::size_t idx = 0; idx < n_; ++idx) {
+    for (int q = 0; q < kQ; ++q) post[q * n_ + idx] = value(q, idx);
+  }
+  phase_ = 0;
+  for (std::size_t idx = 0; idx < n_; ++idx) {
+    for (int q = 0; q < kQ; ++q) set_value(q, idx, post[q * n_ + idx]);
+  }
+}
+
+void Solver::use_two_grid() {
+  if (!in_place_) return;
+  to_local_layout();
+  // Layout 0 is the two-grid layout with each direction's array exchanged with its opposite's.
+  for (int q = 1; q < kQ; ++q) {
+    if (kOpp[q] < q) continue;
+    const std::size_t a = pop(q, 0), b = pop(kOpp[q], 0);
+    if (single_) {
+      std::swap_ranges(g_[0].begin() + a, g_[0].begin() + a + stride_, g_[0].begin() + b);
+    } else {
+      std::swap_ranges(f_[0].begin() + a, f_[0].begin() + a + stride_, f_[0].begin() + b);
+    }
+  }
   if (single_) {
-    step_with_storage(op, g_[cur_].data(), g_[1 - cur_].data());
+    g_[1].assign(g_[0].size(), 0.0f);
   } else {
-    step_with_storage(op, f_[cur_].data(), f_[1 - cur_].data());
+    f_[1].assign(f_[0].size(), 0.0);
+  }
+  cur_ = 0;
+  in_place_ = false;
+  cfg_.streaming = Streaming::kTwoGrid;
+}
+
+template <class Op, class T>
+void Solver::step_with_storage(const Op& op, T* src, T* dst) {
+  if (psm_) psm_->finalize();  // a no-op when the caller finalized the mapping (and timed it as mapping)
+  const bool with_psm = psm_ && !psm_->cells().empty();
+  if (with_psm) psm_->begin_loads(max_threads());
+  const std::size_t st = stride_;
+  std::ptrdiff_t rd[kQ], wr[kQ];
+  for (int q = 0; q < kQ; ++q) {
+    const std::ptrdiff_t link = kCy[q] * cfg_.nx + kCx[q];
+    const auto own = static_cast<std::ptrdiff_t>(q * st), opp = static_cast<std::ptrdiff_t>(kOpp[q] * st);
+    if (!in_place_) {
+      rd[q] = own - link, wr[q] = own;
+    } else if (phase_ == 0) {
+      rd[q] = opp - link, wr[q] = own + link;  // stream: pull from x - c_q, push to x + c_q
+    } else {
+      rd[q] = own, wr[q] = opp;  // local
+    }
+  }
+  const bool nt = nontemporal_ && !in_place_;
+  if (!cell_fx_.empty()) {
+    bulk_kernel<Op, true, true>(op, src, dst, rd, wr, nt);
+  } else if (cfg_.force_x != 0.0 || cfg_.force_y != 0.0) {
+    bulk_kernel<Op, false, true>(op, src, dst, rd, wr, nt);
+  } else {
+    bulk_kernel<Op, false, false>(op, src, dst, rd, wr, nt);  // no force anywhere: skip the Guo source
+  }
+  if (!in_place_) {
+    generic_kernel(op, src, dst);
+    if (with_psm) psm_kernel(op, src, dst);
+  } else if (phase_ == 0) {
+    in_place_generic_stream(op, dst);
+  } else {
+    in_place_generic_local(op, dst);
+    obstacle_force_.swap(obstacle_force_next_);  // exchanged by the previous streaming step's push
+  }
+  if (with_psm) psm_->end_loads();
+}
+
+template <class Op>
+void Solver::step_with(const Op& op) {
+  const int to = in_place_ ? cur_ : 1 - cur_;
+  if (single_) {
+    step_with_storage(op, g_[cur_].data(), g_[to].data());
+  } else {
+    step_with_storage(op, f_[cur_].data(), f_[to].data());
   }
 }
 
@@ -811,7 +1008,11 @@ void Solver::step() {
       }
       break;
   }
-  cur_ = 1 - cur_;
+  if (in_place_) {
+    phase_ = 1 - phase_;
+  } else {
+    cur_ = 1 - cur_;
+  }
   ++step_;
   if (cfg_.check_interval > 0 && step_ % cfg_.check_interval == 0) check_stability();
 }

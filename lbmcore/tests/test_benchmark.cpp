@@ -24,13 +24,22 @@ TEST(Benchmark, LbmReportsUpdatesAndPsmCells) {
   EXPECT_GT(r.seconds, 0.0);
   EXPECT_GT(r.psm_cells, 6 * 80);  // ~pi 5.6^2 ~ 98 cells per disc
   EXPECT_GT(r.mapping_seconds, 0.0);
-  EXPECT_FALSE(r.nontemporal_stores);  // 0.4 MB per grid stays in cache
-  // Ordinary stores: 9 loads + 9 stores + the write-allocate read of 9 destination lines, plus the covered
-  // cells' PSM records.
+  EXPECT_FALSE(r.nontemporal_stores);
+  EXPECT_TRUE(r.in_place_streaming);
+  // In place: 9 loads + 9 stores into the lines just read, plus the covered cells' PSM records.
   const double covered = static_cast<double>(r.psm_cells) / (96.0 * 64.0);
-  const auto cost = lbm::kernel_cost(c.op, c.les, false, c.precision, false, covered);
+  const auto cost = lbm::kernel_cost(c.op, c.les, false, c.precision, true, covered);
   EXPECT_DOUBLE_EQ(r.bytes_per_update, cost.bytes_per_update);
-  EXPECT_DOUBLE_EQ(cost.bytes_per_update, 216.0 + covered * cost.psm_extra_bytes);
+  EXPECT_DOUBLE_EQ(cost.bytes_per_update, 144.0 + covered * cost.psm_extra_bytes);
+  EXPECT_DOUBLE_EQ(cost.psm_extra_bytes, 32.0);  // the record; the loads stay in cache
+  // Two grids on a grid that stays in cache (0.4 MB per grid): ordinary stores, and the write-allocate read
+  // of the 9 destination lines counted.
+  c.streaming = lbm::Streaming::kTwoGrid;
+  const auto t = lbm::benchmark_lbm(c);
+  EXPECT_FALSE(t.in_place_streaming);
+  EXPECT_FALSE(t.nontemporal_stores);
+  const double covered_t = static_cast<double>(t.psm_cells) / (96.0 * 64.0);
+  EXPECT_DOUBLE_EQ(t.bytes_per_update, 216.0 + covered_t * cost.psm_extra_bytes);
 }
 
 TEST(Benchmark, BytesPerUpdateByPrecisionAndStores) {
@@ -78,6 +87,17 @@ TEST(Benchmark, BandwidthOnSmallArrays) {
   EXPECT_GT(m.update9_gbs, 0.0);
   EXPECT_GE(m.best_gbs, std::max(m.copy_gbs, m.update9_gbs));
   EXPECT_FALSE(m.best_kernel.empty());
+#if defined(__SSE2__)
+  EXPECT_GT(m.fill_gbs, 0.0);
+  EXPECT_GT(m.fill_nt_gbs, 0.0);
+  // The copy's byte count follows the probe: 24 B per element with the write-allocate read, else 16 B.
+  EXPECT_EQ(m.write_allocate_observed, m.fill_gbs < 0.75 * m.fill_nt_gbs);
+  if (m.best_kernel.rfind("copy (", 0) == 0) {
+    EXPECT_NE(m.best_kernel.find(m.write_allocate_observed ? "counted" : "no write-allocate"),
+              std::string::npos)
+        << m.best_kernel;
+  }
+#endif
 }
 
 TEST(Benchmark, FmaPeakAndBadConfigurations) {
@@ -93,7 +113,7 @@ TEST(Benchmark, FmaPeakAndBadConfigurations) {
   c.precision = lbm::Precision::kFloat32;
   const auto r = lbm::benchmark_lbm(c);
   EXPECT_EQ(r.threads, 1);
-  EXPECT_EQ(r.bytes_per_update, 108.0);  // single precision, ordinary stores on a small grid
+  EXPECT_EQ(r.bytes_per_update, 72.0);  // single precision, in place
   c.steps = 0;
   EXPECT_THROW(lbm::benchmark_lbm(c), lbm::ParameterError);
   c.steps = 3;

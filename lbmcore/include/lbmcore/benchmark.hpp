@@ -21,6 +21,7 @@ struct BenchmarkConfig {
   bool les = false;
   double tau = 0.6;
   Precision precision = Precision::kFloat64;
+  Streaming streaming = Streaming::kInPlace;
   /// OpenMP threads for this benchmark (0: the OpenMP default, e.g. OMP_NUM_THREADS).
   int threads = 0;
   /// With psm_discs > 0: that many discs of radius psm_radius (cells) packed in rows from the bottom-left
@@ -48,6 +49,8 @@ struct BenchmarkResult {
   /// kernel_cost()).
   double bytes_per_update = 144.0;
   bool nontemporal_stores = false;
+  /// In-place (AA) streaming: 144 B (72 B) per update, the stores going to lines just read.
+  bool in_place_streaming = false;
 };
 
 /// Runs a doubly periodic nx x ny shear flow for warmup + steps steps with the chosen operator (and PSM discs
@@ -74,14 +77,25 @@ BandwidthResult measure_bandwidth(std::size_t array_bytes = 0, int repetitions =
 /// side (0: 4 x the last-level cache, at least 1 GiB, at most 1/8 of physical memory), each counting the
 /// bytes that actually cross the memory interface. best_gbs, the largest, is the bound's bandwidth.
 struct MemoryBandwidth {
-  double copy_gbs = 0.0;     ///< b[i] = a[i], ordinary stores: 24 B per element (write-allocate counted)
+  /// b[i] = a[i], ordinary stores: 24 B per element where the write-allocate read of b is observed (see
+  /// write_allocate_observed), else 16 B.
+  double copy_gbs = 0.0;
   double copy_nt_gbs = 0.0;  ///< the same with non-temporal stores: 16 B per element (x86, else 0)
   /// 9 source arrays to 9 destination arrays with non-temporal stores, 16 B per element: the access pattern
   /// of the two-grid structure-of-arrays kernel (x86, else 0).
   double copy9_nt_gbs = 0.0;
   /// 9 arrays scaled in place, 16 B per element (read + write-back): the pattern of in-place streaming.
   double update9_gbs = 0.0;
-  double best_gbs = 0.0;  ///< max of the above
+  /// Write-allocate probe (x86): b[i] = s * i with ordinary and with non-temporal stores, 8 B per element
+  /// counted. Where ordinary stores read each line first the plain fill moves twice the counted bytes and
+  /// runs at about half the non-temporal fill's counted rate; some processors skip that read for whole-line
+  /// writes (measured on the AMD EPYC development VM: the plain copy ran at 53.7 GB/s with 24 B counted
+  /// against 33-37 GB/s for every non-temporal kernel). write_allocate_observed = fill_gbs < 0.75 x
+  /// fill_nt_gbs; elsewhere (no SSE2) the read is assumed.
+  double fill_gbs = 0.0;
+  double fill_nt_gbs = 0.0;
+  bool write_allocate_observed = true;
+  double best_gbs = 0.0;  ///< max of the kernels above (the fills excluded: they only read nothing)
   std::string best_kernel;
   std::size_t array_bytes = 0;  ///< bytes per side (source or destination)
   std::size_t llc_bytes = 0;    ///< last-level cache size reported by the OS (0 if unknown)
@@ -109,9 +123,11 @@ struct KernelCost {
   double bytes_per_update = 0.0;
   double collision_flops = 0.0;  ///< per fluid cell, without PSM
   double psm_extra_flops = 0.0;  ///< per covered cell, on top of collision_flops
-  double psm_extra_bytes = 0.0;  ///< per covered cell: its record read, its force written
+  double psm_extra_bytes = 0.0;  ///< per covered cell: its record read
 };
-KernelCost kernel_cost(Operator op, bool les, bool forced, Precision precision, bool nontemporal,
+/// no_write_allocate: the stores move only their own bytes (non-temporal stores, or in-place streaming
+/// whose stores hit lines just read): 2 x 9 populations; otherwise 3 x 9 (the write-allocate read).
+KernelCost kernel_cost(Operator op, bool les, bool forced, Precision precision, bool no_write_allocate,
                        double covered_fraction = 0.0);
 
 /// Everything `runout bench lbm` reports: one benchmark with the bandwidth and FMA peak measured in the same

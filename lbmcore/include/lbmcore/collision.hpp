@@ -351,9 +351,22 @@ struct MrtCollision {
 //   Omega_q^s = f_{-q} - f_q + f_q^eq(rho, u_s) - f_{-q}^eq(rho, u),
 // on the pulled pre-collision populations f (replaced by f*). Returns the momentum B Omega^s gave the fluid
 // in (px, py). Written for a generic number type: one cell (double) or a vector of cells (simd::VecD).
+// The partly covered version for a vector of cells of which only some are covered: the fluid collision
+// Omega^fluid is needed anyway, so the uncovered lanes (mask false) take it as it is, bit for bit the plain
+// collision, and the covered ones the PSM result; one collision per vector instead of two.
+template <bool kForce, class Op, class V, class M>
+[[gnu::always_inline]] inline void psm_collide_lanes(const Op& op, V* f, V fx, V fy, V b, V usx, V usy,
+                                                     M covered, V& px, V& py);
+
 template <bool kForce, class Op, class V>
 [[gnu::always_inline]] inline void psm_collide(const Op& op, V* f, V fx, V fy, V b, V usx, V usy, V& px,
                                                V& py) {
+  psm_collide_lanes<kForce>(op, f, fx, fy, b, usx, usy, true, px, py);
+}
+
+template <bool kForce, class Op, class V, class M>
+[[gnu::always_inline]] inline void psm_collide_lanes(const Op& op, V* f, V fx, V fy, V b, V usx, V usy,
+                                                     M covered, V& px, V& py) {
   using namespace d2q9;
   V fluid[kQ];
 #pragma GCC unroll 9
@@ -377,7 +390,7 @@ template <bool kForce, class Op, class V>
     if (kCy[q] < 0) sy -= bos;
   }
 #pragma GCC unroll 9
-  for (int q = 0; q < kQ; ++q) f[q] = out[q];
+  for (int q = 0; q < kQ; ++q) f[q] = covered ? out[q] : fluid[q];
   px = sx;
   py = sy;
 }

@@ -47,6 +47,20 @@ std::string to_string(Precision p);
 /// Parses "f64", "f32"; throws ParameterError naming the value otherwise.
 Precision precision_from_string(const std::string& name);
 
+/// How populations stream. kInPlace: the AA pattern (Bailey, Myre, Walsh, Lilja & Saar 2009, "Accelerating
+/// lattice Boltzmann fluid flow simulations using graphics processors", ICPP 2009): one population grid,
+/// updated in place by alternating a local step (read and write a cell's own populations, the directions
+/// swapped) and a streaming step (pull from the neighbours and push back to them); each step moves every
+/// population once each way (144 B per update in double precision), with half the memory of two grids.
+/// kTwoGrid: pull from grid A into grid B, then swap. Obstacles with interpolated bounce-back
+/// (Solver::add_solid_disc with interpolated = true) need the two-grid kernel and switch the solver to it.
+/// Both give the same populations (test AaStreaming.*).
+enum class Streaming { kInPlace, kTwoGrid };
+
+std::string to_string(Streaming s);
+/// Parses "in-place", "two-grid"; throws ParameterError naming the value otherwise.
+Streaming streaming_from_string(const std::string& name);
+
 enum class Side { kLeft = 0, kRight = 1, kBottom = 2, kTop = 3 };
 
 enum class BoundaryType {
@@ -90,6 +104,8 @@ struct SolverConfig {
   double max_lattice_velocity = 0.35;
   /// Population storage (default double; see Precision).
   Precision precision = Precision::kFloat64;
+  /// Streaming pattern (default in place; see Streaming).
+  Streaming streaming = Streaming::kInPlace;
   /// Reject tau - 1/2 below this at construction (the Units layer applies the operator-specific limits).
   double min_tau_minus_half = 1e-4;
 };

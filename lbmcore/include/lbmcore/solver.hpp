@@ -1,14 +1,25 @@
-// The D2Q9 solver: structure-of-arrays populations, fused pull-stream + collide, per-side boundaries,
+// The D2Q9 solver: structure-of-arrays populations, fused stream + collide, per-side boundaries,
 // bounce-back obstacles with momentum-exchange forces, optional partially saturated cells (PSM).
 //
 // Geometry: cell (i, j) spans [i, i+1] x [j, j+1] in lattice units and its node sits at the centre; half-way
 // walls lie on the domain faces x = 0, x = nx, y = 0, y = ny (so a channel between bottom and top walls has
 // width H = ny). Zou-He boundaries act on the first/last node column or row (node at x = 0.5 or nx - 0.5).
 //
-// Streaming is a two-grid pull (read neighbours from grid A, write the cell in grid B, swap). On large grids
-// the bulk kernel writes grid B with non-temporal stores, which removes the write-allocate read of grid B
-// (216 -> 144 B moved per update in double precision) as an in-place scheme (AA pattern / esoteric pull)
-// would, at the price of twice the memory; in-place streaming is not implemented (see README.md).
+// Streaming (SolverConfig::streaming): in place by default (the AA pattern: one grid; a streaming step that
+// pulls each cell's incoming populations from its neighbours and pushes its outgoing ones back into the
+// slots it read, alternating with a local step that reads and writes each cell's own slots with the
+// directions swapped), or a two-grid pull (read neighbours from grid A, write the cell in grid B with
+// non-temporal stores on large grids, swap). Both move 144 B per update in double precision; the in-place
+// pattern runs 1.4-1.7x faster here because each step touches one array set once (docs/PERFORMANCE.md).
+//
+// Layouts of the in-place grid A between steps (phase_):
+//   0 (after a local step, or at the start): A[opp(q)][x] = f*_q(x), the post-collision populations with
+//     the directions swapped; the next step streams.
+//   1 (after a streaming step): every post-collision f*_q(x) sits where the next local step at its
+//     destination reads it: A[q][x + c_q] in the bulk, the own cell's A[opp(q)][x] (plus the moving-wall
+//     term) where it bounces back, reflected or wrapped at free-slip and periodic sides (pushed_slot()).
+// population(), the observables and the checkpoint read through this mapping, so callers see post-collision
+// populations either way.
 #pragma once
 
 #include <array>
@@ -106,6 +117,10 @@ class Solver {
   void set_nontemporal_stores(bool on) { nontemporal_ = on; }
   bool nontemporal_stores() const { return nontemporal_; }
 
+  /// True while the in-place (AA) pattern is in use; false for the two-grid kernel (configured, or switched
+  /// to by interpolated bounce-back obstacles).
+  bool in_place_streaming() const { return in_place_; }
+
   /// Cell classification counts (bulk fast path, generic boundary path, idle solid) for diagnostics.
   struct CellCounts {
     long bulk = 0;
@@ -124,31 +139,76 @@ class Solver {
   std::size_t index(int i, int j) const { return static_cast<std::size_t>(j) * cfg_.nx + i; }
   std::size_t pop(int q, std::size_t idx) const { return static_cast<std::size_t>(q) * stride_ + idx; }
   void classify();
-  double value(int q, std::size_t idx) const {
-    return single_ ? static_cast<double>(g_[cur_][pop(q, idx)]) + d2q9::kW[q] : f_[cur_][pop(q, idx)];
+  /// Where the post-collision population f*_q of a cell is stored, and what was added to it there (the
+  /// moving-wall term of a bounce-back), in the current layout.
+  struct Slot {
+    std::size_t pos;     // index into the population grid (q' * stride + cell)
+    double added = 0.0;  // stored value - f*_q
+    int obstacle = -1;   // the obstacle the population bounced from (in-place layout 1), else -1
+  };
+  Slot slot(int q, std::size_t idx) const {
+    if (!in_place_) return {pop(q, idx)};
+    if (phase_ == 0) return {pop(d2q9::kOpp[q], idx)};
+    return pushed_slot(q, static_cast<int>(idx % cfg_.nx), static_cast<int>(idx / cfg_.nx));
   }
-  void set_value(int q, std::size_t idx, double v) {
+  /// In-place streaming step: where the outgoing f*_p of cell (i, j) goes (the inverse of gather()'s
+  /// boundary rules, applied in the same order).
+  Slot pushed_slot(int p, int i, int j) const;
+  // Raw storage (f - w_q in single precision, w_q being the same for a direction and its images).
+  double raw(int q, std::size_t pos) const {
+    return single_ ? static_cast<double>(g_[cur_][pos]) + d2q9::kW[q] : f_[cur_][pos];
+  }
+  void set_raw(int q, std::size_t pos, double v) {
     if (single_) {
-      g_[cur_][pop(q, idx)] = static_cast<float>(v - d2q9::kW[q]);
+      g_[cur_][pos] = static_cast<float>(v - d2q9::kW[q]);
     } else {
-      f_[cur_][pop(q, idx)] = v;
+      f_[cur_][pos] = v;
     }
   }
+  double value(int q, std::size_t idx) const {
+    const Slot s = slot(q, idx);
+    return raw(q, s.pos) - s.added;
+  }
+  void set_value(int q, std::size_t idx, double v) {
+    const Slot s = slot(q, idx);
+    set_raw(q, s.pos, v + s.added);
+  }
+  /// In-place layout 1 -> 0 (before the geometry changes: layout 1 depends on it).
+  void to_local_layout();
+  /// Switches to the two-grid kernel (interpolated bounce-back needs it), keeping the state.
+  void use_two_grid();
   template <class Op>
   void step_with(const Op& op);
   template <class Op, class T>
-  void step_with_storage(const Op& op, const T* src, T* dst);
+  void step_with_storage(const Op& op, T* src, T* dst);
   template <class Op, bool kCellForce, bool kForce, class T>
-  void bulk_kernel(const Op& op, const T* src, T* dst);
+  void bulk_kernel(const Op& op, const T* src, T* dst, const std::ptrdiff_t* read_offset,
+                   const std::ptrdiff_t* write_offset, bool nontemporal);
   template <class Op, class T>
   void generic_kernel(const Op& op, const T* src, T* dst);
   template <class Op, class T>
   void psm_kernel(const Op& op, const T* src, T* dst);
+  /// In-place streaming step of the boundary-aware cells: pull (gather() from layout 0), Zou-He, collide
+  /// (PSM where covered), push (pushed_slot()); momentum exchange of the pull into obstacle_force_, of the
+  /// push into obstacle_force_next_ (the next step's).
+  template <class Op, class T>
+  void in_place_generic_stream(const Op& op, T* a);
+  /// In-place local step of the boundary-aware cells: own slots, Zou-He, collide (PSM where covered).
+  template <class Op, class T>
+  void in_place_generic_local(const Op& op, T* a);
   /// Pulls the 9 incoming populations of cell (i, j) applying the boundary rules; adds momentum exchange with
   /// obstacles to obs (2 per obstacle id) when obs is not null. Applies Zou-He on the boundary node rows.
+  /// slot_of maps a direction to the array that holds its post-collision population (identity for the two
+  /// grids, kOpp for in-place layout 0).
   template <class T>
-  void gather(const T* src, int i, int j, double* f, double* obs) const;
+  void gather(const T* src, int i, int j, double* f, double* obs, const int* slot_of) const;
   void zou_he(Side side, int i, int j, double* f) const;
+  /// zou_he() on the Zou-He node rows and columns (a no-op elsewhere).
+  void apply_zou_he(int i, int j, double* f) const;
+  /// Collides one boundary-aware cell: PSM where covered (its load into loads; loads is null without PSM),
+  /// else the operator with the cell's force.
+  template <class Op>
+  void collide_boundary_cell(const Op& op, std::size_t idx, double* f, ParticleLoad* loads) const;
   double force_x(std::size_t idx) const { return cfg_.force_x + (cell_fx_.empty() ? 0.0 : cell_fx_[idx]); }
   double force_y(std::size_t idx) const { return cfg_.force_y + (cell_fy_.empty() ? 0.0 : cell_fy_[idx]); }
 
@@ -157,6 +217,8 @@ class Solver {
   std::size_t stride_ = 0;  // distance between population arrays (n_ rounded up to a 64-byte line)
   bool nontemporal_ = false;
   bool single_ = false;                 // cfg_.precision == kFloat32: g_ holds f - w, f_ is empty
+  bool in_place_ = true;                // AA pattern on grid [0]; grid [1] stays empty
+  int phase_ = 0;                       // in-place layout (see the top of this file)
   std::array<PopulationVector, 2> f_;   // double storage
   std::array<PopulationVectorF, 2> g_;  // single-precision storage, shifted by the weights
   int cur_ = 0;
@@ -168,7 +230,8 @@ class Solver {
   std::vector<int> generic_;        // cell indices needing the boundary-aware path
   std::vector<std::uint8_t> bulk_;  // 1 where the cell takes the bulk fast path
   int num_obstacles_ = 0;
-  std::vector<double> obstacle_force_;  // 2 per obstacle
+  std::vector<double> obstacle_force_;       // 2 per obstacle
+  std::vector<double> obstacle_force_next_;  // in place: the next step's, from this streaming step's push
   std::unique_ptr<PsmField> psm_;
   // Fraction q in (0, 1] of the link from a fluid cell (key idx * 9 + p, p pointing into the obstacle) to the
   // wall, for interpolated bounce-back. Sparse: only cut links of curved obstacles.
