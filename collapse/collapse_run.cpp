@@ -502,10 +502,8 @@ FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_
   const DemParameters dem = derive_dem(spec);
   const FluidPlan plan = plan_fluid(spec, geo, dem);
   const Scene sc = make_scene(spec, geo, dem);
-  const double pad = 2.0 * geo.r_max;
-  if (plan.tank_length > sc.L_box)
-    lmp.command("change_box all x final " + num(-pad) + " " + num(plan.tank_length + pad) + " units box");
-  // Grains and fluid share the end wall of the tank.
+  // Grains and fluid share the end wall of the tank. During the rest the grains stay behind the gate, so a
+  // tank longer than the box (the authors' 0.78 m one) may end beyond it until the box is extended below.
   lmp.commands({std::string("unfix ") + kEndWallFix, tank_end_wall_command(spec, dem, plan),
                 "timestep " + num(plan.dt_dem), plan.fix_command});
   needs_setup = true;
@@ -513,6 +511,20 @@ FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_
       std::llround(spec.water.rest_tau_c * geo.tau_c / plan.dt_dem / plan.substeps) * plan.substeps;
   run_steps(lmp, steps, needs_setup);
   if (rest_steps) *rest_steps = steps;
+  // The box reaches the tank's end wall before the collapse. Not earlier: this LAMMPS refuses change_box
+  // while per-atom data read from the column's restart file (wall and pair contact histories) is still
+  // unassigned, i.e. until the first run's setup; the documented way out, a "run 0", would init the wall
+  // fixes once more, and each init converts their Tsuji damping again (afeebd9, test
+  // WallCollision.ThisLammpsConvertsTheTsujiWallDampingAgainAtEveryInit). The rest's own run did that
+  // setup. The collapse then runs in an instance rebuilt from the t = 0 checkpoint, box included.
+  const double pad = 2.0 * geo.r_max;
+  if (plan.tank_length > sc.L_box) {
+    if (steps == 0) {  // no rest: the setup that assigns the restart's data
+      lmp.command("run 0 post no");
+      needs_setup = false;
+    }
+    lmp.command("change_box all x final " + num(-pad) + " " + num(plan.tank_length + pad) + " units box");
+  }
   return plan;
 }
 

@@ -74,8 +74,8 @@ TEST(SmallSubmergedCollapse, KineticEnergyPeakIsLaterAndLowerThanTheDryTwinsBeyo
   std::printf(
       "wet/dry: KE peak wet %.5f +- %.5f dry %.5f +- %.5f (ranges %.5f, %.5f); time wet %.3f +- %.3f dry "
       "%.3f +- %.3f tau_c (ranges %.3f, %.3f)\n",
-      mean(ke_wet), sd(ke_wet), mean(ke_dry), sd(ke_dry), range(ke_wet), range(ke_dry), mean(t_wet), sd(t_wet),
-      mean(t_dry), sd(t_dry), range(t_wet), range(t_dry));
+      mean(ke_wet), sd(ke_wet), mean(ke_dry), sd(ke_dry), range(ke_wet), range(ke_dry), mean(t_wet),
+      sd(t_wet), mean(t_dry), sd(t_dry), range(t_wet), range(t_dry));
   EXPECT_GT(mean(ke_dry) - mean(ke_wet), ke_spread);
   EXPECT_GT(mean(t_wet) - mean(t_dry), t_spread);
   for (std::size_t k = 0; k < t_wet.size(); ++k) {
@@ -86,6 +86,29 @@ TEST(SmallSubmergedCollapse, KineticEnergyPeakIsLaterAndLowerThanTheDryTwinsBeyo
   RecordProperty("ke_peak_dry_mean", std::to_string(mean(ke_dry)));
   RecordProperty("t_peak_wet_mean", std::to_string(mean(t_wet)));
   RecordProperty("t_peak_dry_mean", std::to_string(mean(t_dry)));
+}
+
+// The authors' closed 0.78 m x 0.23 m tank (water.tank "paper", a sensitivity issue 6 asks for) is longer
+// than the box sized to the case: the box must be extended to its end wall. This LAMMPS refused the
+// change_box while the column restart's per-atom contact histories were unassigned, so every such run
+// failed at start (docs/REPRODUCTION.md). Now the box is extended after the coupled rest: the run completes
+// in the 0.78 m tank and the front moves off the gate.
+TEST(PaperTank, SubmergedRunInTheAuthorsTankCompletesWithTheBoxReachingItsEndWall) {
+  nlohmann::json c = {{"volume_cm3", 10000}, {"aspect_ratio", 0.2}, {"fluid", "water"},
+                      {"seed", 1},           {"t_end_tau_c", 1.5},  {"grains", {{"scale", 4.0}}}};
+  c["water"] = {{"dx_m", 4e-4}, {"les", "smagorinsky"}, {"target_lattice_velocity", 0.1}, {"tank", "paper"}};
+  const CaseSpec spec = resolve_case(c);
+  std::string tmpl = (std::filesystem::temp_directory_path() / "runout-papertank-XXXXXX").string();
+  if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+  RunOptions options;
+  options.out_dir = tmpl;
+  const nlohmann::json m = run_collapse(spec, options);
+  std::filesystem::remove_all(tmpl);
+  EXPECT_DOUBLE_EQ(m.at("tank_length").at("value").get<double>(), 0.78);
+  const double runout = m.at("runout_norm").at("value").get<double>();
+  std::printf("paper tank: run-out %.4f L_i after 1.5 tau_c\n", runout);
+  EXPECT_TRUE(std::isfinite(runout));
+  EXPECT_GT(runout, 0.0);  // the front has left the gate position L_i
 }
 
 }  // namespace
