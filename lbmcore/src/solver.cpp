@@ -855,43 +855,31 @@ void Solver::collide_boundary_cell(const Op& op, std::size_t idx, double* f, Par
 }
 
 Solver::Slot Solver::pushed_slot(int p, int i, int j) const {
-  const int nx = cfg_.nx, ny = cfg_.ny;
   int ti = i + kCx[p], tj = j + kCy[p], tq = p;
   // gather()'s bounce-back: f_{-p}(x) = f*_p(x) + 6 w_{-p} c_{-p} . u_wall, in the cell's own slot of -p.
   const auto bounce = [&](double uwx, double uwy, int obstacle) {
     return Slot{pop(kOpp[p], index(i, j)), -6.0 * kW[p] * (kCx[p] * uwx + kCy[p] * uwy), obstacle};
   };
-  if (ti < 0 || ti >= nx) {
-    const SideBoundary& b = cfg_.boundary[ti < 0 ? 0 : 1];
-    switch (b.type) {
-      case BoundaryType::kPeriodic:
-        ti = (ti + nx) % nx;
-        break;
-      case BoundaryType::kFreeSlip:
-        ti = i;
-        tq = kReflectX[tq];
-        break;
-      case BoundaryType::kWall:
-        return bounce(b.ux, b.uy, -1);
-      default:  // Zou-He: gather()'s placeholder, overwritten by zou_he()
-        return bounce(0.0, 0.0, -1);
+  // Crossing one axis (x, then y, as in gather()): t the target coordinate, own the cell's, n the size,
+  // first_side the side below 0. Wrapped (periodic), reflected (free slip), else the bounce-back slot.
+  const auto cross = [&](int& t, int own, int n, int first_side, const auto& reflect) -> const SideBoundary* {
+    if (t >= 0 && t < n) return nullptr;
+    const SideBoundary& b = cfg_.boundary[t < 0 ? first_side : first_side + 1];
+    if (b.type == BoundaryType::kPeriodic) {
+      t = (t + n) % n;
+      return nullptr;
     }
-  }
-  if (tj < 0 || tj >= ny) {
-    const SideBoundary& b = cfg_.boundary[tj < 0 ? 2 : 3];
-    switch (b.type) {
-      case BoundaryType::kPeriodic:
-        tj = (tj + ny) % ny;
-        break;
-      case BoundaryType::kFreeSlip:
-        tj = j;
-        tq = kReflectY[tq];
-        break;
-      case BoundaryType::kWall:
-        return bounce(b.ux, b.uy, -1);
-      default:
-        return bounce(0.0, 0.0, -1);
+    if (b.type == BoundaryType::kFreeSlip) {
+      t = own;
+      tq = reflect[tq];
+      return nullptr;
     }
+    return &b;  // a wall, or Zou-He (gather()'s placeholder, overwritten by zou_he())
+  };
+  for (const SideBoundary* b : {cross(ti, i, cfg_.nx, 0, kReflectX), cross(tj, j, cfg_.ny, 2, kReflectY)}) {
+    if (!b) continue;
+    const bool wall = b->type == BoundaryType::kWall;
+    return bounce(wall ? b->ux : 0.0, wall ? b->uy : 0.0, -1);
   }
   const std::size_t t = index(ti, tj);
   if (solid_[t] >= 0) return bounce(0.0, 0.0, solid_[t]);

@@ -29,19 +29,24 @@ struct Peak {
   double ke = 0.0, t = 0.0;
 };
 
+/// Runs the case in a fresh temporary directory (removed afterwards) and returns its metrics.
+nlohmann::json run_in_temp_dir(const CaseSpec& spec, const std::string& prefix) {
+  std::string tmpl = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();
+  if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+  RunOptions options;
+  options.out_dir = tmpl;
+  const nlohmann::json m = run_collapse(spec, options);
+  std::filesystem::remove_all(tmpl);
+  return m;
+}
+
 Peak run_case(const std::string& fluid, unsigned seed) {
   nlohmann::json c = {{"volume_cm3", 10000}, {"aspect_ratio", 0.2}, {"fluid", fluid},
                       {"seed", seed},        {"t_end_tau_c", 5},    {"grains", {{"scale", 4.0}}}};
   // The water of examples/small_wet.json (4 cells per mean grain diameter, LES, lattice velocity 0.1).
   if (fluid == "water")
     c["water"] = {{"dx_m", 4e-4}, {"les", "smagorinsky"}, {"target_lattice_velocity", 0.1}};
-  const CaseSpec spec = resolve_case(c);
-  std::string tmpl = (std::filesystem::temp_directory_path() / "runout-wetdry-XXXXXX").string();
-  if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-  RunOptions options;
-  options.out_dir = tmpl;
-  const nlohmann::json m = run_collapse(spec, options);
-  std::filesystem::remove_all(tmpl);
+  const nlohmann::json m = run_in_temp_dir(resolve_case(c), "runout-wetdry");
   const Peak p{m.at("ke_peak_norm").at("value").get<double>(),
                m.at("t_ke_peak_tau_c").at("value").get<double>()};
   std::printf("wet/dry: %s seed %u: KE peak %.5f E_0 at %.2f tau_c\n", fluid.c_str(), seed, p.ke, p.t);
@@ -97,13 +102,7 @@ TEST(PaperTank, SubmergedRunInTheAuthorsTankCompletesWithTheBoxReachingItsEndWal
   nlohmann::json c = {{"volume_cm3", 10000}, {"aspect_ratio", 0.2}, {"fluid", "water"},
                       {"seed", 1},           {"t_end_tau_c", 1.5},  {"grains", {{"scale", 4.0}}}};
   c["water"] = {{"dx_m", 4e-4}, {"les", "smagorinsky"}, {"target_lattice_velocity", 0.1}, {"tank", "paper"}};
-  const CaseSpec spec = resolve_case(c);
-  std::string tmpl = (std::filesystem::temp_directory_path() / "runout-papertank-XXXXXX").string();
-  if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
-  RunOptions options;
-  options.out_dir = tmpl;
-  const nlohmann::json m = run_collapse(spec, options);
-  std::filesystem::remove_all(tmpl);
+  const nlohmann::json m = run_in_temp_dir(resolve_case(c), "runout-papertank");
   EXPECT_DOUBLE_EQ(m.at("tank_length").at("value").get<double>(), 0.78);
   const double runout = m.at("runout_norm").at("value").get<double>();
   std::printf("paper tank: run-out %.4f L_i after 1.5 tau_c\n", runout);
