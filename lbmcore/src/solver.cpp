@@ -755,10 +755,7 @@ void Solver::generic_kernel(const Op& op, const T* src, T* dst) {
 // obstacle cells are not collided and add no load.
 template <class Op, class T>
 void Solver::psm_kernel(const Op& op, const T* src, T* dst) {
-  const auto& cells = psm_->cells();
   const long ng = static_cast<long>(generic_.size());
-  const double tau = cfg_.collision.tau;
-  const PsmWeighting w = psm_->weighting();
   const int nx = cfg_.nx;
 #pragma omp parallel
   {
@@ -769,14 +766,10 @@ void Solver::psm_kernel(const Op& op, const T* src, T* dst) {
       const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
       const int e = psm_->cell_entry(i, j);
       if (e < 0) continue;
-      const PsmField::Cell& c = cells[static_cast<std::size_t>(e)];
       double f[kQ];
-      gather(src, c.i, c.j, f, nullptr, kSameSlot);
-      double b, usx, usy, px, py;
-      psm_cell_parameters(*psm_, c, w, tau, b, usx, usy);
-      psm_collide<true>(op, f, force_x(idx), force_y(idx), b, usx, usy, px, py);
+      gather(src, i, j, f, nullptr, kSameSlot);
+      collide_boundary_cell(op, idx, f, loads, e);
       for (int q = 0; q < kQ; ++q) store_pop(dst, q, pop(q, idx), f[q]);
-      psm_->add_cell_load(loads, c, -px, -py);  // momentum the solid term gave the fluid, sign reversed
     }
   }
 }
@@ -799,7 +792,7 @@ void Solver::in_place_generic_stream(const Op& op, T* a) {
       const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
       double f[kQ];
       gather(a, i, j, f, nobs ? pulled.data() : nullptr, kSwappedSlot);
-      collide_boundary_cell(op, idx, f, loads);
+      collide_boundary_cell(op, idx, f, loads, loads ? psm_->cell_entry(i, j) : -1);
       for (int p = 0; p < kQ; ++p) {
         const Slot to = pushed_slot(p, i, j);
         store_pop(a, p, to.pos, f[p] + to.added);
@@ -830,24 +823,24 @@ void Solver::in_place_generic_local(const Op& op, T* a) {
 #pragma omp for schedule(static)
     for (long k = 0; k < ng; ++k) {
       const auto idx = static_cast<std::size_t>(generic_[static_cast<std::size_t>(k)]);
+      const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
       double f[kQ];
       for (int q = 0; q < kQ; ++q) f[q] = load_pop(a, q, pop(q, idx));
-      apply_zou_he(static_cast<int>(idx % nx), static_cast<int>(idx / nx), f);
-      collide_boundary_cell(op, idx, f, loads);
+      apply_zou_he(i, j, f);
+      collide_boundary_cell(op, idx, f, loads, loads ? psm_->cell_entry(i, j) : -1);
       for (int q = 0; q < kQ; ++q) store_pop(a, q, pop(kOpp[q], idx), f[q]);
     }
   }
 }
 
 template <class Op>
-void Solver::collide_boundary_cell(const Op& op, std::size_t idx, double* f, ParticleLoad* loads) const {
-  const int e =
-      loads ? psm_->cell_entry(static_cast<int>(idx % cfg_.nx), static_cast<int>(idx / cfg_.nx)) : -1;
-  if (e < 0) {
+void Solver::collide_boundary_cell(const Op& op, std::size_t idx, double* f, ParticleLoad* loads,
+                                   int entry) const {
+  if (entry < 0) {
     op(f, force_x(idx), force_y(idx));
     return;
   }
-  const PsmField::Cell& c = psm_->cells()[static_cast<std::size_t>(e)];
+  const PsmField::Cell& c = psm_->cells()[static_cast<std::size_t>(entry)];
   double b, usx, usy, px, py;
   psm_cell_parameters(*psm_, c, psm_->weighting(), cfg_.collision.tau, b, usx, usy);
   psm_collide<true>(op, f, force_x(idx), force_y(idx), b, usx, usy, px, py);

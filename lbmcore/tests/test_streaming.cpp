@@ -197,7 +197,7 @@ TEST(AaStreaming, MatchesTheTwoGridPullOnEveryBoundaryCombination) {
   }
 }
 
-TEST(AaStreaming, UsesOneGridAndTheTwoGridKernelOnlyWhenAskedOrForInterpolatedObstacles) {
+TEST(AaStreaming, InPlaceByDefaultTwoGridsWhenAskedOrForInterpolatedObstacles) {
   lbm::Solver a(base(40, 20, lbm::Streaming::kInPlace));
   EXPECT_TRUE(a.in_place_streaming());
   lbm::Solver b(base(40, 20, lbm::Streaming::kTwoGrid));

@@ -205,10 +205,10 @@ class Solver {
   void zou_he(Side side, int i, int j, double* f) const;
   /// zou_he() on the Zou-He node rows and columns (a no-op elsewhere).
   void apply_zou_he(int i, int j, double* f) const;
-  /// Collides one boundary-aware cell: PSM where covered (its load into loads; loads is null without PSM),
-  /// else the operator with the cell's force.
+  /// Collides one boundary-aware cell: PSM where covered (entry = its PsmField::cell_entry, >= 0; its load
+  /// into loads), else (entry < 0) the operator with the cell's force. Shared by both streaming patterns.
   template <class Op>
-  void collide_boundary_cell(const Op& op, std::size_t idx, double* f, ParticleLoad* loads) const;
+  void collide_boundary_cell(const Op& op, std::size_t idx, double* f, ParticleLoad* loads, int entry) const;
   double force_x(std::size_t idx) const { return cfg_.force_x + (cell_fx_.empty() ? 0.0 : cell_fx_[idx]); }
   double force_y(std::size_t idx) const { return cfg_.force_y + (cell_fy_.empty() ? 0.0 : cell_fy_[idx]); }
 
