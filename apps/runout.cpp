@@ -414,6 +414,7 @@ int main(int argc, char** argv) {
   modules.push_back(runout::cli::add_fluid(app));
   for (auto& c : runout::cli::add_campaign_commands(app)) modules.push_back(std::move(c));
   for (auto& c : runout::cli::add_db_commands(app)) modules.push_back(std::move(c));
+  for (auto& c : runout::cli::add_exchange_commands(app)) modules.push_back(std::move(c));
   for (auto& c : runout::cli::add_report_commands(app)) modules.push_back(std::move(c));
 
   try {

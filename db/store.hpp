@@ -195,9 +195,12 @@ class Store {
   Connection& connection() { return connection_; }
   const Connection& connection() const { return connection_; }
 
+  /// Replaces the run's metrics, series and profiles by `files`. Only inside the caller's transaction
+  /// (complete() and db/exchange.cpp's import hold one); it changes nothing else about the run.
+  void ingest(const std::string& run_id, const RunFiles& files);
+
  private:
   std::optional<RunRow> read_run(const std::string& id) const;
-  void ingest(const std::string& run_id, const RunFiles& files);
   Connection connection_;
   Clock clock_;
   std::string host_;
