@@ -90,6 +90,41 @@ void write_file(const std::filesystem::path& path, const std::string& text) {
   if (ec) throw SimulationError("cannot rename " + tmp + " to " + path.string() + ": " + ec.message());
 }
 
+/// The flow snapshots behind the paper's Figures 2, 8 and 9, written at each profile time to
+/// OUT/snapshots/ (one file per time and kind, so that a resumed run rewrites a time it repeats instead of
+/// appending it twice): every grain's position, radius and speed, and for a submerged run the fluid velocity
+/// on a coarse grid (coarse_fluid_velocity). The database ingests them (db/SCHEMA.md, grain_snapshots and
+/// fluid_snapshots).
+constexpr std::size_t kSnapshotMaxFluidBlocks = 16000;  // 10,000 cm^3 at paper scale: 280 x 56 blocks of
+                                                        // 16 x 16 cells (1.6 mm, ~1.1 mean diameters)
+
+std::string snapshot_name(const char* kind, double t_tau_c) {
+  char name[64];
+  std::snprintf(name, sizeof name, "%s_t%07.3f.csv", kind, t_tau_c);
+  return name;
+}
+
+void write_grain_snapshot(const GrainState& s, double t_tau_c, const std::filesystem::path& dir) {
+  std::ostringstream csv;
+  csv.precision(8);
+  csv << "t_tau_c,grain,x_m,y_m,r_m,speed_m_s\n";
+  for (std::size_t i = 0; i < s.size(); ++i)
+    csv << t_tau_c << ',' << s.tag[i] << ',' << s.x[i] << ',' << s.y[i] << ',' << s.r[i] << ','
+        << std::hypot(s.vx[i], s.vy[i]) << '\n';
+  write_file(dir / snapshot_name("grains", t_tau_c), csv.str());
+}
+
+void write_fluid_snapshot(LammpsSession& lmp, double t_tau_c, const std::filesystem::path& dir) {
+  const CoarseFluid f = coarse_fluid_velocity(lmp, kSnapshotMaxFluidBlocks);
+  std::ostringstream csv;
+  csv.precision(8);
+  csv << "t_tau_c,x_m,y_m,ux_m_s,uy_m_s,fluid_fraction\n";
+  for (std::size_t k = 0; k < f.x.size(); ++k)
+    csv << t_tau_c << ',' << f.x[k] << ',' << f.y[k] << ',' << f.ux[k] << ',' << f.uy[k] << ','
+        << f.fluid_fraction[k] << '\n';
+  write_file(dir / snapshot_name("fluid", t_tau_c), csv.str());
+}
+
 /// Broadcasts a decision taken on rank 0.
 bool bcast_flag(bool flag, MPI_Comm comm) {
   int v = flag ? 1 : 0;
@@ -740,8 +775,12 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
         throw SimulationError("grains left the simulation box at t = " + std::to_string(times[k]) + " tau_c");
       Snapshot snap = measure_snapshot(s, spec, times[k]);
       for (double tp : spec.output.profile_times_tau_c)
-        if (std::abs(tp - times[k]) < 1e-9)
+        if (std::abs(tp - times[k]) < 1e-9) {
           st.profiles.push_back(surface(s, snap.main, profile_dx, tp, false));
+          std::filesystem::create_directories(out / "snapshots");
+          write_grain_snapshot(s, tp, out / "snapshots");
+          if (wet) write_fluid_snapshot(*lmp, tp, out / "snapshots");
+        }
       if (!st.aoa_done && std::abs(times[k] - spec.measure.aoa_time_tau_c) < 1e-9) {
         st.aoa = angle_at(s, snap);
         st.aoa_done = true;

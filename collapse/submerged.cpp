@@ -271,6 +271,46 @@ Vortices find_vortices(const WetContext& ctx, LammpsSession& lmp, double front_x
   return out;
 }
 
+CoarseFluid coarse_fluid_velocity(LammpsSession& lmp, std::size_t max_blocks) {
+  FixLbmPsm& fix = fluid_fix(lmp);
+  const lbm::Solver& solver = fix.solver();
+  const lbm::Units& u = fix.units();
+  const int nx = solver.nx(), ny = solver.ny();
+  std::vector<double> rho, ux, uy;
+  solver.fields(rho, ux, uy);
+  const std::vector<double> solid = solver.psm().solid_fraction();
+  CoarseFluid out;
+  const double cells = static_cast<double>(nx) * ny;
+  out.block = std::max(1, static_cast<int>(std::ceil(std::sqrt(cells / static_cast<double>(max_blocks)))));
+  while (static_cast<std::size_t>((nx + out.block - 1) / out.block) * ((ny + out.block - 1) / out.block) >
+         max_blocks)
+    ++out.block;  // the square root's rounding can leave one row of blocks too many
+  out.spacing = out.block * u.dx();
+  const double speed_scale = u.dx() / u.dt();  // lattice velocity -> m/s
+  const double x0 = fix.params().x0, y0 = fix.params().y0;
+  for (int bj = 0; bj * out.block < ny; ++bj)
+    for (int bi = 0; bi * out.block < nx; ++bi) {
+      double fluid = 0.0, sx = 0.0, sy = 0.0, n = 0.0;
+      for (int j = bj * out.block; j < std::min(ny, (bj + 1) * out.block); ++j)
+        for (int i = bi * out.block; i < std::min(nx, (bi + 1) * out.block); ++i) {
+          const std::size_t c = static_cast<std::size_t>(j) * nx + i;
+          const double w = 1.0 - std::clamp(solid[c], 0.0, 1.0);
+          fluid += w;
+          sx += w * ux[c];
+          sy += w * uy[c];
+          n += 1.0;
+        }
+      // The block's nominal centre, on a uniform grid (streamlines need one); the last block of a row or
+      // column may hold fewer cells than b x b.
+      out.x.push_back(x0 + (bi + 0.5) * out.spacing);
+      out.y.push_back(y0 + (bj + 0.5) * out.spacing);
+      out.ux.push_back(fluid > 0.0 ? sx / fluid * speed_scale : 0.0);
+      out.uy.push_back(fluid > 0.0 ? sy / fluid * speed_scale : 0.0);
+      out.fluid_fraction.push_back(fluid / n);
+    }
+  return out;
+}
+
 void write_fluid_fields(LammpsSession& lmp, const std::string& path) {
   FixLbmPsm& fix = fluid_fix(lmp);
   const std::string tmp = path + ".tmp";

@@ -75,6 +75,18 @@ struct Vortices {
 };
 Vortices find_vortices(const WetContext& ctx, LammpsSession& lmp, double front_x);
 
+/// The fluid velocity block-averaged onto a coarse grid, for the flow snapshots of the paper's Figures 2, 8
+/// and 9 (the database's fluid_snapshots): square blocks of b x b cells, b the smallest that leaves at most
+/// `max_blocks` blocks. Each block holds the fluid-weighted mean velocity, sum((1 - B) u) / sum(1 - B) with B
+/// the PSM solid fraction, so that covered cells (whose velocity is the grains') do not count, and the
+/// fluid fraction sum(1 - B) / cells (0: velocity 0).
+struct CoarseFluid {
+  int block = 1;                                     // cells per block edge
+  double spacing = 0;                                // block edge [m]
+  std::vector<double> x, y, ux, uy, fluid_fraction;  // block centres [m], velocity [m/s], [0, 1]
+};
+CoarseFluid coarse_fluid_velocity(LammpsSession& lmp, std::size_t max_blocks);
+
 /// Writes the fluid fields (.vti, physical units) atomically.
 void write_fluid_fields(LammpsSession& lmp, const std::string& path);
 

@@ -91,6 +91,33 @@ CREATE VIEW study_run_labels AS
   FROM study_runs sr JOIN runs r ON r.id = sr.run_id;
 )sql";
 
+// Version 2: the snapshots behind the paper's Figures 2, 8 and 9, at the profile times (docs/METRICS.md):
+// every grain (position, radius, speed) and, for a submerged run, the fluid velocity block-averaged onto a
+// coarse grid. Runs ingested before version 2 simply have none.
+const char* const kVersion2 = R"sql(
+CREATE TABLE grain_snapshots (
+  run_id    TEXT NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  t_tau_c   REAL NOT NULL,
+  grain     INTEGER NOT NULL,
+  x_m       REAL NOT NULL,
+  y_m       REAL NOT NULL,
+  r_m       REAL NOT NULL,
+  speed_m_s REAL NOT NULL,
+  PRIMARY KEY (run_id, t_tau_c, grain)
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE fluid_snapshots (
+  run_id         TEXT NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  t_tau_c        REAL NOT NULL,
+  x_m            REAL NOT NULL,
+  y_m            REAL NOT NULL,
+  ux_m_s         REAL NOT NULL,
+  uy_m_s         REAL NOT NULL,
+  fluid_fraction REAL NOT NULL,
+  PRIMARY KEY (run_id, t_tau_c, y_m, x_m)
+) STRICT, WITHOUT ROWID;
+)sql";
+
 std::string too_new(int found) {
   return "the database schema is version " + std::to_string(found) +
          ", newer than this runout understands (version " + std::to_string(kSchemaVersion) +
@@ -103,6 +130,7 @@ const std::vector<Migration>& migrations() {
   static const std::vector<Migration> steps = {
       {1, "studies, runs, study_runs, run_attempts, metrics, series, profiles; view study_run_labels",
        kVersion1},
+      {2, "grain_snapshots, fluid_snapshots (Figures 2, 8, 9)", kVersion2},
   };
   return steps;
 }

@@ -19,7 +19,7 @@ struct Migration {
 
 /// Every migration this code knows, in order; the last one's version is kSchemaVersion.
 const std::vector<Migration>& migrations();
-inline constexpr int kSchemaVersion = 1;
+inline constexpr int kSchemaVersion = 2;
 
 int schema_version(const Connection& connection);
 

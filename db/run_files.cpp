@@ -1,5 +1,6 @@
 #include "db/run_files.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <tuple>
 #include <utility>
 
 namespace runout::db {
@@ -178,6 +180,62 @@ std::vector<ProfilePoint> parse_profiles_csv(const std::string& text, const std:
   return profiles;
 }
 
+namespace {
+
+/// The columns `expected`, in any order; any other column or a missing one is an IngestError.
+std::vector<std::size_t> require_columns(const Csv& csv, const std::vector<const char*>& expected,
+                                         const std::string& shown) {
+  std::string names;
+  for (const char* e : expected) names += (names.empty() ? "" : ",") + std::string(e);
+  if (csv.header.size() != expected.size())
+    throw IngestError(shown + " line 1: expected the columns " + names);
+  std::vector<std::size_t> col;
+  for (const char* e : expected) col.push_back(column_index(csv, e, shown));
+  return col;
+}
+
+}  // namespace
+
+std::vector<GrainSnapshotPoint> parse_grain_snapshot_csv(const std::string& text, const std::string& shown) {
+  const Csv csv = parse_csv(text, shown);
+  const auto col = require_columns(csv, {"t_tau_c", "grain", "x_m", "y_m", "r_m", "speed_m_s"}, shown);
+  std::vector<GrainSnapshotPoint> points;
+  std::set<std::pair<double, long long>> keys;
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const auto& row = csv.rows[r];
+    const std::string where = shown + " line " + std::to_string(csv.line_numbers[r]);
+    const double grain = row[col[1]];
+    if (grain != std::floor(grain) || grain < 0)
+      throw IngestError(where + " column grain: " + std::to_string(grain) + " (expected an atom id)");
+    if (row[col[4]] <= 0.0)
+      throw IngestError(where + " column r_m: " + std::to_string(row[col[4]]) + " <= 0");
+    const auto id = static_cast<long long>(grain);
+    if (!keys.insert({row[col[0]], id}).second)
+      throw IngestError(where + ": grain " + std::to_string(id) + " appears twice at one time");
+    points.push_back({row[col[0]], id, row[col[2]], row[col[3]], row[col[4]], row[col[5]]});
+  }
+  return points;
+}
+
+std::vector<FluidSnapshotPoint> parse_fluid_snapshot_csv(const std::string& text, const std::string& shown) {
+  const Csv csv = parse_csv(text, shown);
+  const auto col =
+      require_columns(csv, {"t_tau_c", "x_m", "y_m", "ux_m_s", "uy_m_s", "fluid_fraction"}, shown);
+  std::vector<FluidSnapshotPoint> points;
+  std::set<std::tuple<double, double, double>> keys;
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const auto& row = csv.rows[r];
+    const std::string where = shown + " line " + std::to_string(csv.line_numbers[r]);
+    if (row[col[5]] < 0.0 || row[col[5]] > 1.0)
+      throw IngestError(where + " column fluid_fraction: " + std::to_string(row[col[5]]) +
+                        " (expected [0, 1])");
+    if (!keys.insert({row[col[0]], row[col[1]], row[col[2]]}).second)
+      throw IngestError(where + ": the block (t_tau_c, x_m, y_m) appears twice");
+    points.push_back({row[col[0]], row[col[1]], row[col[2]], row[col[3]], row[col[4]], row[col[5]]});
+  }
+  return points;
+}
+
 RunFiles read_run_files(const fs::path& run_dir) {
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec))
@@ -191,6 +249,23 @@ RunFiles read_run_files(const fs::path& run_dir) {
   const json prov = parse_json_text(read_text(provenance), provenance.string());
   if (!prov.is_object()) throw IngestError(provenance.string() + ": expected an object");
   files.provenance_json = prov.dump();
+  const fs::path snapshots = run_dir / "snapshots";
+  if (fs::is_directory(snapshots, ec)) {
+    std::vector<fs::path> paths;
+    for (const auto& entry : fs::directory_iterator(snapshots))
+      if (entry.is_regular_file() && entry.path().extension() == ".csv") paths.push_back(entry.path());
+    std::sort(paths.begin(), paths.end());
+    for (const fs::path& p : paths) {
+      const std::string name = p.filename().string();
+      if (name.rfind("grains_t", 0) == 0) {
+        auto points = parse_grain_snapshot_csv(read_text(p), p.string());
+        files.grain_snapshots.insert(files.grain_snapshots.end(), points.begin(), points.end());
+      } else if (name.rfind("fluid_t", 0) == 0) {
+        auto points = parse_fluid_snapshot_csv(read_text(p), p.string());
+        files.fluid_snapshots.insert(files.fluid_snapshots.end(), points.begin(), points.end());
+      }
+    }
+  }
   return files;
 }
 

@@ -37,18 +37,37 @@ struct ProfilePoint {
   double h_m;
 };
 
+/// A grain at a snapshot time (OUT/snapshots/grains_t*.csv).
+struct GrainSnapshotPoint {
+  double t_tau_c;
+  long long grain;  // the LAMMPS atom id
+  double x_m, y_m, r_m, speed_m_s;
+};
+
+/// A block of the coarse fluid grid at a snapshot time (OUT/snapshots/fluid_t*.csv, submerged runs).
+struct FluidSnapshotPoint {
+  double t_tau_c, x_m, y_m, ux_m_s, uy_m_s, fluid_fraction;
+};
+
 struct RunFiles {
   std::vector<Metric> metrics;
   std::vector<SeriesPoint> series;
   std::vector<ProfilePoint> profiles;
+  std::vector<GrainSnapshotPoint> grain_snapshots;  // optional files: empty for runs without them
+  std::vector<FluidSnapshotPoint> fluid_snapshots;
   std::string provenance_json;  // the provenance object, compact
 };
 
-/// Reads metrics.json, series.csv, profiles.csv and provenance.json from `run_dir`; all four must exist.
+/// Reads metrics.json, series.csv, profiles.csv and provenance.json from `run_dir` (all four must exist),
+/// and the snapshot files in `run_dir`/snapshots/ where there are any.
 RunFiles read_run_files(const std::filesystem::path& run_dir);
 
 std::vector<Metric> parse_metrics_json(const std::string& text, const std::string& shown_name);
 std::vector<SeriesPoint> parse_series_csv(const std::string& text, const std::string& shown_name);
 std::vector<ProfilePoint> parse_profiles_csv(const std::string& text, const std::string& shown_name);
+std::vector<GrainSnapshotPoint> parse_grain_snapshot_csv(const std::string& text,
+                                                         const std::string& shown_name);
+std::vector<FluidSnapshotPoint> parse_fluid_snapshot_csv(const std::string& text,
+                                                         const std::string& shown_name);
 
 }  // namespace runout::db

@@ -381,7 +381,7 @@ bool Store::renew_lease(const std::string& run_id, const std::string& runner_id,
 }
 
 void Store::ingest(const std::string& run_id, const RunFiles& files) {
-  for (const char* table : {"metrics", "series", "profiles"})
+  for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshots"})
     connection_.prepare(std::string("DELETE FROM ") + table + " WHERE run_id = ?").bind(1, run_id).run();
   Statement metric = connection_.prepare(
       "INSERT INTO metrics (run_id, name, value, text_value, unit, description) VALUES (?, ?, ?, ?, ?, ?)");
@@ -402,6 +402,22 @@ void Store::ingest(const std::string& run_id, const RunFiles& files) {
     profile.bind(1, run_id).bind(2, p.t_tau_c).bind(3, p.from_final_state ? 1 : 0).bind(4, p.x_m);
     profile.bind(5, p.h_m).run();
     profile.reset();
+  }
+  Statement grain = connection_.prepare(
+      "INSERT INTO grain_snapshots (run_id, t_tau_c, grain, x_m, y_m, r_m, speed_m_s) VALUES (?, ?, ?, ?, ?, "
+      "?, ?)");
+  for (const GrainSnapshotPoint& p : files.grain_snapshots) {
+    grain.bind(1, run_id).bind(2, p.t_tau_c).bind(3, p.grain).bind(4, p.x_m).bind(5, p.y_m).bind(6, p.r_m);
+    grain.bind(7, p.speed_m_s).run();
+    grain.reset();
+  }
+  Statement block = connection_.prepare(
+      "INSERT INTO fluid_snapshots (run_id, t_tau_c, x_m, y_m, ux_m_s, uy_m_s, fluid_fraction) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?)");
+  for (const FluidSnapshotPoint& p : files.fluid_snapshots) {
+    block.bind(1, run_id).bind(2, p.t_tau_c).bind(3, p.x_m).bind(4, p.y_m).bind(5, p.ux_m_s);
+    block.bind(6, p.uy_m_s).bind(7, p.fluid_fraction).run();
+    block.reset();
   }
 }
 

@@ -16,7 +16,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -108,6 +111,92 @@ TEST(PaperTank, SubmergedRunInTheAuthorsTankCompletesWithTheBoxReachingItsEndWal
   std::printf("paper tank: run-out %.4f L_i after 1.5 tau_c\n", runout);
   EXPECT_TRUE(std::isfinite(runout));
   EXPECT_GT(runout, 0.0);  // the front has left the gate position L_i
+}
+
+/// The rows of a CSV file written by the simulation (header, then numbers), as columns by name.
+std::map<std::string, std::vector<double>> read_csv_columns(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string name; std::getline(header, name, ',');) names.push_back(name);
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string field;
+    for (std::size_t c = 0; c < names.size() && std::getline(row, field, ','); ++c)
+      columns[names[c]].push_back(std::stod(field));
+  }
+  return columns;
+}
+
+// The flow snapshots behind Figures 2, 8 and 9 (OUT/snapshots/, ingested as grain_snapshots and
+// fluid_snapshots): at each profile time up to t_end (0 and 1 tau_c here), every grain, whose speeds must
+// give back the translational KE of series.csv at that time (KE = sum 1/2 rho pi r^2 v^2 per metre, the disc
+// mass of collapse/contact_law.cpp; 8 digits written), and the fluid on a uniform coarse grid whose block
+// velocities, fluid-weighted means of cell velocities, cannot exceed the lattice's largest speed at that
+// time.
+TEST(FlowSnapshots, GrainSpeedsGiveTheKineticEnergyAndFluidBlocksStayWithinTheLatticeMaximum) {
+  nlohmann::json c = {{"volume_cm3", 3000}, {"aspect_ratio", 0.2}, {"fluid", "water"},
+                      {"seed", 1},          {"t_end_tau_c", 1.5},  {"grains", {{"scale", 4.0}}}};
+  c["water"] = {{"dx_m", 4e-4}, {"les", "smagorinsky"}, {"target_lattice_velocity", 0.1}};
+  const CaseSpec spec = resolve_case(c);
+  std::string tmpl = (std::filesystem::temp_directory_path() / "runout-snapshots-XXXXXX").string();
+  ASSERT_TRUE(mkdtemp(tmpl.data()));
+  const std::filesystem::path out = tmpl;
+  RunOptions options;
+  options.out_dir = out;
+  const nlohmann::json m = run_collapse(spec, options);
+  const auto series = read_csv_columns(out / "series.csv");
+  const double n_discs = m.at("n_discs").at("value").get<double>();
+  const double speed_scale =
+      m.at("lbm_dx").at("value").get<double>() / m.at("lbm_dt").at("value").get<double>();
+  for (const double t : {0.0, 1.0}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "t%07.3f.csv", t);
+    const auto grains = read_csv_columns(out / "snapshots" / (std::string("grains_") + name));
+    ASSERT_EQ(grains.at("r_m").size(), static_cast<std::size_t>(n_discs)) << "t " << t;
+    double ke = 0.0;
+    for (std::size_t i = 0; i < grains.at("r_m").size(); ++i) {
+      const double r = grains.at("r_m")[i], v = grains.at("speed_m_s")[i];
+      ke += 0.5 * spec.grains.density * M_PI * r * r * v * v;
+    }
+    const auto& ts = series.at("t_tau_c");
+    const std::size_t k = static_cast<std::size_t>(
+        std::min_element(ts.begin(), ts.end(),
+                         [&](double a, double b) { return std::abs(a - t) < std::abs(b - t); }) -
+        ts.begin());
+    ASSERT_NEAR(ts[k], t, 1e-9);
+    const double ke_series = series.at("ke_translational_J")[k];
+    std::printf("snapshots: t %.0f tau_c: %zu grains, KE %.6e J/m from speeds, %.6e in series.csv\n", t,
+                grains.at("r_m").size(), ke, ke_series);
+    EXPECT_NEAR(ke, ke_series, 1e-6 * ke_series + 1e-15) << "t " << t;
+
+    const auto fluid = read_csv_columns(out / "snapshots" / (std::string("fluid_") + name));
+    const auto& x = fluid.at("x_m");
+    ASSERT_FALSE(x.empty());
+    EXPECT_LE(x.size(), 16000u);
+    const double u_max = series.at("max_lattice_velocity")[k] * speed_scale;
+    double block_max = 0.0;
+    for (std::size_t b = 0; b < x.size(); ++b) {
+      const double speed = std::hypot(fluid.at("ux_m_s")[b], fluid.at("uy_m_s")[b]);
+      const double phi = fluid.at("fluid_fraction")[b];
+      ASSERT_GE(phi, 0.0);
+      ASSERT_LE(phi, 1.0);
+      if (phi == 0.0) {
+        EXPECT_EQ(speed, 0.0);
+      }
+      block_max = std::max(block_max, speed);
+    }
+    std::printf("snapshots: t %.0f tau_c: %zu fluid blocks, largest block speed %.4e m/s, lattice max %.4e\n",
+                t, x.size(), block_max, u_max);
+    EXPECT_LE(block_max, u_max * (1.0 + 1e-6));
+    if (t > 0.0) {
+      EXPECT_GT(block_max, 0.0);
+    }
+  }
+  std::filesystem::remove_all(out);
 }
 
 }  // namespace

@@ -33,7 +33,8 @@ class Ingest : public ::testing::Test {
     EXPECT_EQ(row.status, "failed");
     EXPECT_NE(row.error.value_or("").find(reason_part), std::string::npos) << row.error.value_or("");
     EXPECT_FALSE(row.claimed_by.has_value());
-    for (const char* table : {"metrics", "series", "profiles"}) EXPECT_EQ(count(table), 0) << table;
+    for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshots"})
+      EXPECT_EQ(count(table), 0) << table;
     EXPECT_EQ(store.attempts(spec.id).back().outcome.value(), "failed");
     EXPECT_EQ(store.integrity_check(), "ok");
   }
@@ -114,6 +115,59 @@ TEST_F(Ingest, NewSeriesColumnsAreIngestedGenerically) {
   write_text(run_dir / "series.csv", "t_tau_c,froude,ke_norm_buoyant\n0,0.5,0.1\n1,0.25,0.05\n");
   ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
   EXPECT_EQ(store.connection().query_int64("SELECT count(*) FROM series WHERE name = 'froude'"), 2);
+}
+
+TEST_F(Ingest, SnapshotFilesAreIngestedAndARunWithoutThemHasNone) {
+  write_run_files(run_dir);
+  write_text(
+      run_dir / "snapshots" / "grains_t003.000.csv",
+      "t_tau_c,grain,x_m,y_m,r_m,speed_m_s\n3,1,0.01,0.002,0.0007,0.05\n3,2,0.012,0.002,0.0009,0.04\n");
+  write_text(run_dir / "snapshots" / "grains_t000.000.csv",
+             "t_tau_c,grain,x_m,y_m,r_m,speed_m_s\n0,1,0.01,0.002,0.0007,0\n");
+  write_text(run_dir / "snapshots" / "fluid_t003.000.csv",
+             "t_tau_c,x_m,y_m,ux_m_s,uy_m_s,fluid_fraction\n3,0.0008,0.0008,0.01,-0.02,0.75\n"
+             "3,0.0024,0.0008,0.0,0.0,0\n");
+  write_text(run_dir / "snapshots" / "notes.txt", "not a snapshot");
+  ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
+  EXPECT_EQ(count("grain_snapshots"), 3);
+  EXPECT_EQ(count("fluid_snapshots"), 2);
+  Statement g = store.connection().prepare(
+      "SELECT x_m, y_m, r_m, speed_m_s FROM grain_snapshots WHERE run_id = ? AND t_tau_c = 3 AND grain = 2");
+  g.bind(1, spec.id);
+  ASSERT_TRUE(g.step());
+  EXPECT_DOUBLE_EQ(g.column_double(0), 0.012);
+  EXPECT_DOUBLE_EQ(g.column_double(2), 0.0009);
+  EXPECT_DOUBLE_EQ(g.column_double(3), 0.04);
+  Statement f = store.connection().prepare(
+      "SELECT ux_m_s, uy_m_s, fluid_fraction FROM fluid_snapshots WHERE run_id = ? AND x_m = 0.0008");
+  f.bind(1, spec.id);
+  ASSERT_TRUE(f.step());
+  EXPECT_DOUBLE_EQ(f.column_double(1), -0.02);
+  EXPECT_DOUBLE_EQ(f.column_double(2), 0.75);
+
+  // A rerun without snapshots (an older code's files) replaces them by none.
+  ClaimPolicy rerun = policy;
+  rerun.rerun_stale = true;
+  store.connection().exec("UPDATE runs SET code_commit = '0ld' WHERE id = '" + spec.id + "'");
+  ASSERT_TRUE(store.try_claim(spec.id, runner, kLease, rerun).claimed);
+  fs::remove_all(run_dir / "snapshots");
+  ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
+  EXPECT_EQ(count("grain_snapshots"), 0);
+  EXPECT_EQ(count("fluid_snapshots"), 0);
+}
+
+TEST_F(Ingest, MalformedSnapshotFailsTheRunNamingFileAndLine) {
+  write_run_files(run_dir);
+  write_text(run_dir / "snapshots" / "fluid_t001.000.csv",
+             "t_tau_c,x_m,y_m,ux_m_s,uy_m_s,fluid_fraction\n1,0.1,0.1,0,0,1.5\n");
+  expect_failed_without_rows("fluid_t001.000.csv line 2 column fluid_fraction");
+}
+
+TEST_F(Ingest, SnapshotGrainTwiceAtOneTimeFailsTheRun) {
+  write_run_files(run_dir);
+  write_text(run_dir / "snapshots" / "grains_t001.000.csv",
+             "t_tau_c,grain,x_m,y_m,r_m,speed_m_s\n1,4,0.1,0.1,0.001,0\n1,4,0.2,0.1,0.001,0\n");
+  expect_failed_without_rows("grains_t001.000.csv line 3: grain 4 appears twice");
 }
 
 TEST_F(Ingest, OnlyTheClaimHolderCompletes) {
