@@ -12,6 +12,23 @@
                               with the hydroplaning threshold 0.4 (Fig. 6)
   fig7_profiles.png           deposit outline h(x) at several times, dry and submerged, for one volume and seed:
                               the smallest volume with both finished (Fig. 7)
+  fig2_snapshots.png          flow snapshots of one submerged run (the smallest volume with a finished submerged run
+                              that has grain snapshots; seed 1, else the lowest seed), one panel per snapshot time:
+                              grains at their true radius coloured by speed over the block-averaged fluid speed |u|,
+                              cropped to the grains' extent over all times plus 0.5 H_i (Fig. 2)
+  fig8_front_vorticity.png    out-of-plane vorticity omega_z = d(uy)/dx - d(ux)/dy at 3 tau_c around the front, one
+                              panel per volume (one submerged run each, seed 1 else the lowest), grains in grey (Fig. 8)
+  fig9_front_streamlines.png  streamlines of the fluid velocity at 3 tau_c around the front, same runs and windows as
+                              fig8, over the fluid speed, grains in grey (Fig. 9)
+
+Figures 2, 8 and 9 come from the snapshot tables (schema version 2: grain_snapshots, fluid_snapshots); runs or
+databases without them get the figure with a "no ... to draw" note. The front window of figures 8 and 9 is
+x in [x_f - 1.5 H_i, x_f + 1.0 H_i], y in [0, 1.5 H_i], where the front x_f is the largest x + r of the run's grains
+at 3 tau_c (from the grain snapshot itself, not the series front_m, so that window and grains always agree).
+The vorticity is numpy.gradient's central differences on the coarse fluid grid, masked where the fluid fraction is
+below 0.5; for each fig8 panel one line "figures.py: fig8 volume V run ID: max |omega_z| = W 1/s" goes to stdout,
+the maximum over the window's cells whose whole stencil (the cell and its four neighbours) is fluid and inside the
+grid, i.e. free of one-sided edge differences and of the zero velocity of grain-covered blocks.
 
 Dry runs (fluid "none") are dashed / open markers, submerged ones (fluid "water") solid / filled; one colour
 per volume. Reads the database only (read-only connection), writes each PNG atomically (temp + rename).
@@ -31,7 +48,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+import matplotlib.colors  # noqa: E402
 import matplotlib.ticker  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
 DRY, SUBMERGED = "none", "water"
@@ -135,11 +155,14 @@ def add_note(fig, text):
         fig.text(0.01, 0.01, text, fontsize=7, color="0.35", ha="left", va="bottom")
 
 
-def finish(fig, notes):
-    """Writes the non-empty notes, one line each, under the axes and lays the figure out around them."""
+def finish(fig, notes, right=1.0):
+    """Writes the non-empty notes, one line each, under the axes and lays the figure out around them; `right` < 1
+    keeps a strip of the figure free (for colour bars placed by hand). Returns the bottom of the laid-out area."""
     lines = [n for n in notes if n]
     add_note(fig, "\n".join(lines))
-    fig.tight_layout(rect=(0, 0.01 + 0.022 * max(len(lines), 1), 1, 1))
+    bottom = 0.01 + 0.022 * max(len(lines), 1)
+    fig.tight_layout(rect=(0, bottom, right, 1))
+    return bottom
 
 
 def evolution_figure(runs, colours, series, ylabel, title, study, fname, out_dir, written,
@@ -312,6 +335,11 @@ def froude_figure(runs, colours, study, out_dir, written):
 PROFILE_TIMES = (0.0, 1.0, 2.0, 3.0, 6.0, 9.0)  # the paper's Fig. 2 and 7 times, in tau_c
 
 
+def seed_key(seed):
+    """Sort key of the seed a figure shows: seed 1 first, then the lowest."""
+    return (seed != 1, seed is None, seed if seed is not None else 0)
+
+
 def load_profiles(con, run_id):
     """{t_tau_c: [from_final_state, [x_m], [h_m]]} of one run, x ascending."""
     profiles = {}
@@ -333,10 +361,6 @@ def profile_runs(con, runs):
             and v["fluid"] in LINESTYLE]
     with_profiles = {r for r, _ in done
                      if con.execute("SELECT 1 FROM profiles WHERE run_id = ? LIMIT 1", (r,)).fetchone()}
-
-    def seed_key(seed):
-        return (seed != 1, seed is None, seed if seed is not None else 0)
-
     for pool in ([rv for rv in done if rv[0] in with_profiles], done):
         by_volume = {}
         for r, v in pool:
@@ -422,6 +446,380 @@ def profiles_figure(con, runs, study, out_dir, written):
     save(fig, out_dir, "fig7_profiles.png", written)
 
 
+# --- Snapshots (schema version 2): Figures 2, 8 and 9 -------------------------------------------------------------
+
+FRONT_TIME = 3.0  # tau_c: the paper's Figs. 8 and 9
+TIME_TOL = 1e-6  # snapshot times are compared with this tolerance (tau_c)
+VORTICITY_MIN_FLUID = 0.5  # blocks with a smaller fluid fraction have no vorticity drawn
+FLUID_CMAP = matplotlib.colors.ListedColormap(matplotlib.colormaps["Blues"](np.linspace(0.0, 0.55, 256)))
+GRAIN_GREY = "0.45"
+
+
+def has_table(con, name):
+    """Databases older than schema version 2 have no snapshot tables: their runs simply have no snapshots."""
+    return con.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?", (name,)).fetchone() is not None
+
+
+def has_snapshot(con, table, run_id, t=None):
+    """Whether `run_id` has rows in `table` (at t/tau_c = t when given); one primary-key seek."""
+    if not has_table(con, table):
+        return False
+    if t is None:
+        row = con.execute(f"SELECT 1 FROM {table} WHERE run_id = ? LIMIT 1", (run_id,)).fetchone()
+    else:
+        row = con.execute(f"SELECT 1 FROM {table} WHERE run_id = ? AND t_tau_c BETWEEN ? AND ? LIMIT 1",
+                          (run_id, t - TIME_TOL, t + TIME_TOL)).fetchone()
+    return row is not None
+
+
+def snapshot_times(con, table, run_id):
+    """The distinct snapshot times of one run, ascending: one primary-key seek per time, not a scan of its rows."""
+    if not has_table(con, table):
+        return []
+    times = []
+    t = con.execute(f"SELECT MIN(t_tau_c) FROM {table} WHERE run_id = ?", (run_id,)).fetchone()[0]
+    while t is not None:
+        times.append(t)
+        t = con.execute(f"SELECT MIN(t_tau_c) FROM {table} WHERE run_id = ? AND t_tau_c > ?",
+                        (run_id, t + TIME_TOL)).fetchone()[0]
+    return times
+
+
+def load_grains(con, run_id, t):
+    """{x, y, r, speed}: numpy arrays of every grain of one run at t/tau_c = t (empty without a snapshot)."""
+    rows = []
+    if has_table(con, "grain_snapshots"):
+        rows = con.execute("SELECT x_m, y_m, r_m, speed_m_s FROM grain_snapshots WHERE run_id = ? "
+                           "AND t_tau_c BETWEEN ? AND ? ORDER BY grain",
+                           (run_id, t - TIME_TOL, t + TIME_TOL)).fetchall()
+    a = np.array(rows, dtype=float).reshape(-1, 4)
+    return {"x": a[:, 0], "y": a[:, 1], "r": a[:, 2], "speed": a[:, 3]}
+
+
+def regular_axis(values):
+    """(first centre, spacing, count) of the uniform grid behind the distinct `values`; spacing 0 for one value."""
+    v = np.unique(values)
+    span = v[-1] - v[0]
+    steps = np.diff(v)
+    steps = steps[steps > 1e-9 * max(span, 1e-12)]  # equal coordinates written with rounding noise
+    if not steps.size:
+        return v[0], 0.0, 1
+    d = steps.min()
+    return v[0], d, int(round(span / d)) + 1
+
+
+class FluidGrid:
+    """One fluid snapshot on its regular coarse grid: centres x (nx), y (ny), spacing dx, dy; ux, uy, fraction
+    (ny, nx). Grid cells without a row count as covered by grains (fraction 0, velocity 0)."""
+
+    def __init__(self, rows):
+        a = np.array(rows, dtype=float).reshape(-1, 5)
+        x0, self.dx, nx = regular_axis(a[:, 0])
+        y0, self.dy, ny = regular_axis(a[:, 1])
+        self.x = x0 + self.dx * np.arange(nx)
+        self.y = y0 + self.dy * np.arange(ny)
+        i = np.rint((a[:, 0] - x0) / self.dx).astype(int) if self.dx > 0 else np.zeros(len(a), dtype=int)
+        j = np.rint((a[:, 1] - y0) / self.dy).astype(int) if self.dy > 0 else np.zeros(len(a), dtype=int)
+        self.ux, self.uy, self.fraction = (np.zeros((ny, nx)) for _ in range(3))
+        self.ux[j, i], self.uy[j, i], self.fraction[j, i] = a[:, 2], a[:, 3], a[:, 4]
+
+    def usable(self):
+        """Differences and streamlines need at least 2 x 2 cells."""
+        return len(self.x) >= 2 and len(self.y) >= 2
+
+    def edges(self, lo_i=0, hi_i=None, lo_j=0, hi_j=None):
+        """Cell edges (for pcolormesh) of the columns lo_i..hi_i-1 and rows lo_j..hi_j-1."""
+        hi_i = len(self.x) if hi_i is None else hi_i
+        hi_j = len(self.y) if hi_j is None else hi_j
+        dx, dy = self.dx or 1.0, self.dy or 1.0
+        return (self.x[0] - 0.5 * dx + dx * np.arange(lo_i, hi_i + 1),
+                self.y[0] - 0.5 * dy + dy * np.arange(lo_j, hi_j + 1))
+
+    def speed(self):
+        """|u|, masked where grains cover the whole block (fraction 0)."""
+        return np.ma.masked_where(self.fraction <= 0.0, np.hypot(self.ux, self.uy))
+
+    def window(self, x0, x1, y0, y1, pad=0):
+        """(lo_i, hi_i, lo_j, hi_j): the columns and rows whose centres lie in [x0, x1] x [y0, y1], `pad` cells
+        more on each side, within the grid."""
+        i = np.nonzero((self.x >= x0 - pad * self.dx - 1e-12) & (self.x <= x1 + pad * self.dx + 1e-12))[0]
+        j = np.nonzero((self.y >= y0 - pad * self.dy - 1e-12) & (self.y <= y1 + pad * self.dy + 1e-12))[0]
+        if not i.size or not j.size:
+            return 0, 0, 0, 0
+        return i[0], i[-1] + 1, j[0], j[-1] + 1
+
+
+def load_fluid(con, run_id, t):
+    """The fluid snapshot of one run at t/tau_c = t as a FluidGrid, or None (dry run, or no snapshot)."""
+    if not has_table(con, "fluid_snapshots"):
+        return None
+    rows = con.execute("SELECT x_m, y_m, ux_m_s, uy_m_s, fluid_fraction FROM fluid_snapshots WHERE run_id = ? "
+                       "AND t_tau_c BETWEEN ? AND ?", (run_id, t - TIME_TOL, t + TIME_TOL)).fetchall()
+    return FluidGrid(rows) if rows else None
+
+
+def vorticity(grid):
+    """(omega_z, clean): omega_z = d(uy)/dx - d(ux)/dy by numpy.gradient (central differences inside the grid,
+    one-sided at its edges), NaN where the fluid fraction is below VORTICITY_MIN_FLUID; `clean` marks the cells
+    whose whole central-difference stencil (the cell and its four neighbours) is fluid and inside the grid, where
+    neither an edge's one-sided difference nor the zero velocity of a grain-covered block enters the value."""
+    omega = np.gradient(grid.uy, grid.dx, axis=1) - np.gradient(grid.ux, grid.dy, axis=0)
+    fluid = grid.fraction >= VORTICITY_MIN_FLUID
+    clean = np.zeros_like(fluid)
+    clean[1:-1, 1:-1] = (fluid[1:-1, 1:-1] & fluid[:-2, 1:-1] & fluid[2:, 1:-1]
+                         & fluid[1:-1, :-2] & fluid[1:-1, 2:])
+    return np.where(fluid, omega, np.nan), clean
+
+
+def draw_grains(ax, grains, **style):
+    """The grains as circles of their true radius (in data units), drawn above the fluid."""
+    n = len(grains["x"])
+    kwargs = dict(units="xy", offsets=np.column_stack([grains["x"], grains["y"]]), zorder=3, **style)
+    d = 2.0 * grains["r"]
+    try:
+        coll = EllipseCollection(d, d, np.zeros(n), offset_transform=ax.transData, **kwargs)
+    except (TypeError, AttributeError):  # matplotlib < 3.5 names it transOffset
+        coll = EllipseCollection(d, d, np.zeros(n), transOffset=ax.transData, **kwargs)
+    ax.add_collection(coll, autolim=False)
+    return coll
+
+
+def finished_submerged(runs):
+    return [(r, v) for r, v in runs.items()
+            if v["status"] == "done" and v["fluid"] == SUBMERGED and v["volume"] is not None]
+
+
+def snapshot_run(con, runs):
+    """(volume, run_id) of Fig. 2: the smallest volume with a finished submerged run that has grain snapshots, seed
+    1 there when present, else the lowest seed; without any, the smallest volume's submerged run (which then draws
+    the placeholder). (None, None) without a finished submerged run."""
+    done = finished_submerged(runs)
+    with_snapshots = [(r, v) for r, v in done if has_snapshot(con, "grain_snapshots", r)]
+    for pool in (with_snapshots, done):
+        if pool:
+            volume = min(v["volume"] for _, v in pool)
+            here = [(r, v) for r, v in pool if v["volume"] == volume]
+            return volume, min(here, key=lambda rv: seed_key(rv[1]["seed"]))[0]
+    return None, None
+
+
+def run_label(runs, run_id):
+    v = runs[run_id]
+    return f"V = {fmt_volume(v['volume'])} cm$^3$, seed {v['seed']}, run {run_id[:8]}"
+
+
+def snapshots_figure(con, runs, study, out_dir, written):
+    volume, run_id = snapshot_run(con, runs)
+    times = snapshot_times(con, "grain_snapshots", run_id) if run_id else []
+    title = f"study {study}: flow snapshots (cf. the paper's Fig. 2)"
+    if not times:
+        fig, ax = plt.subplots(figsize=(8.0, 4.0))
+        text = "no grain snapshots to draw" if run_id else "no finished submerged run: no snapshots to draw"
+        ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center")
+        ax.set_xlabel(r"$x$ (m, wall at 0)")
+        ax.set_ylabel(r"$y$ (m)")
+        ax.set_title(title, fontsize=10)
+        notes = [f"study {study}, submerged {run_label(runs, run_id)}: no grain snapshots (a run ingested before "
+                 "schema version 2?)" if run_id else f"study {study}", status_note(runs)]
+        finish(fig, notes)
+        save(fig, out_dir, "fig2_snapshots.png", written)
+        return
+    grains = {t: load_grains(con, run_id, t) for t in times}
+    fluid = {t: load_fluid(con, run_id, t) for t in times}
+    H_i = runs[run_id]["metrics"].get("H_i")
+    x_lo = min(float(np.min(g["x"] - g["r"])) for g in grains.values())
+    x_hi = max(float(np.max(g["x"] + g["r"])) for g in grains.values())
+    y_lo = min(float(np.min(g["y"] - g["r"])) for g in grains.values())
+    y_hi = max(float(np.max(g["y"] + g["r"])) for g in grains.values())
+    notes = []
+    if H_i:
+        margin = 0.5 * H_i
+    else:
+        margin = 0.1 * max(x_hi - x_lo, y_hi - y_lo, 1e-3)
+        notes.append("H_i missing from the run's metrics: margin 10 % of the grains' extent instead of 0.5 H_i")
+    view = (max(x_lo - margin, min(0.0, x_lo)), x_hi + margin, min(0.0, y_lo), y_hi + margin)
+    aspect = (view[3] - view[2]) / max(view[1] - view[0], 1e-12)
+    panel_h = min(max(7.4 * aspect, 0.7), 3.5)
+    fig, axes = plt.subplots(len(times), 1, figsize=(9.0, len(times) * (panel_h + 0.45) + 1.1), sharex=True,
+                             squeeze=False)
+    axes = axes[:, 0]
+    vmax_grain = max(float(np.max(g["speed"])) for g in grains.values()) or 1.0
+    grain_norm = matplotlib.colors.Normalize(0.0, vmax_grain)
+    fluid_speeds = [float(f.speed().max()) for f in fluid.values() if f is not None and f.speed().count()]
+    fluid_norm = matplotlib.colors.Normalize(0.0, max(fluid_speeds, default=0.0) or 1.0)
+    grain_coll = fluid_mesh = None
+    for ax, t in zip(axes, times):
+        f = fluid[t]
+        if f is not None:
+            xe, ye = f.edges()
+            fluid_mesh = ax.pcolormesh(xe, ye, f.speed(), cmap=FLUID_CMAP, norm=fluid_norm, shading="flat",
+                                       zorder=1)
+        grain_coll = draw_grains(ax, grains[t], cmap="plasma", norm=grain_norm, linewidths=0)
+        grain_coll.set_array(grains[t]["speed"])
+        ax.set_xlim(view[0], view[1])
+        ax.set_ylim(view[2], view[3])
+        ax.set_aspect("equal")
+        ax.set_title(rf"$t = {t:g}\,\tau_c$" + ("" if f is not None else " (no fluid snapshot)"), fontsize=9)
+        ax.set_ylabel(r"$y$ (m)")
+        if H_i and runs[run_id]["metrics"].get("L_i"):
+            ax.axvline(runs[run_id]["metrics"]["L_i"], color="0.6", lw=0.7, ls="-.", zorder=2)
+    axes[-1].set_xlabel(r"$x$ (m, wall at 0; dash-dot: the gate, $x = L_i$)" if runs[run_id]["metrics"].get("L_i")
+                        else r"$x$ (m, wall at 0)")
+    fig.suptitle(f"{title}, {run_label(runs, run_id)}", fontsize=10)
+    if all(f is None for f in fluid.values()):
+        notes.append(f"run {run_id[:8]} has no fluid snapshots: grains only")
+    notes.insert(0, f"study {study}, submerged run {run_id[:8]}: {len(grains[times[0]]['x'])} grains at their true "
+                    "radius, coloured by speed; fluid speed |u| block-averaged, blank where grains fill the block")
+    notes.append(status_note(runs))
+    bottom = finish(fig, notes, right=0.86)
+    top = 0.93
+    mid = 0.5 * (bottom + top)
+    cax = fig.add_axes((0.89, mid + 0.03, 0.02, top - mid - 0.03))
+    fig.colorbar(grain_coll, cax=cax, label="grain speed (m/s)")
+    if fluid_mesh is not None:
+        cax = fig.add_axes((0.89, bottom + 0.02, 0.02, mid - bottom - 0.05))
+        fig.colorbar(fluid_mesh, cax=cax, label=r"fluid speed $|u|$ (m/s)")
+    save(fig, out_dir, "fig2_snapshots.png", written)
+
+
+def front_panels(con, runs):
+    """([panel], notes) of Figs. 8 and 9: per volume, the finished submerged run with a grain snapshot at 3 tau_c
+    (one with a fluid snapshot too preferred), seed 1 when present, else the lowest; its grains and fluid at
+    3 tau_c, the front x_f (largest x + r of those grains) and the window around it."""
+    by_volume = {}
+    for r, v in finished_submerged(runs):
+        by_volume.setdefault(v["volume"], []).append(r)
+    panels, lacking = [], []
+    for volume in sorted(by_volume):
+        ranked = []
+        for r in by_volume[volume]:
+            if has_snapshot(con, "grain_snapshots", r, FRONT_TIME):
+                ranked.append((not has_snapshot(con, "fluid_snapshots", r, FRONT_TIME), seed_key(runs[r]["seed"]), r))
+        if not ranked:
+            lacking.append(volume)
+            continue
+        run_id = min(ranked)[2]
+        grains = load_grains(con, run_id, FRONT_TIME)
+        H_i = runs[run_id]["metrics"].get("H_i")
+        size_from_grains = not H_i
+        if size_from_grains:
+            H_i = float(np.max(grains["y"] + grains["r"]))
+        front = float(np.max(grains["x"] + grains["r"]))
+        panels.append({"volume": volume, "run_id": run_id, "grains": grains,
+                       "fluid": load_fluid(con, run_id, FRONT_TIME), "front": front, "H": H_i,
+                       "H_from_grains": size_from_grains,
+                       "window": (front - 1.5 * H_i, front + 1.0 * H_i, 0.0, 1.5 * H_i)})
+    notes = []
+    if lacking:
+        notes.append("no grain snapshot at 3 tau_c, not in the figure: V = "
+                     + ", ".join(fmt_volume(v) for v in lacking) + " cm3")
+    if any(p["H_from_grains"] for p in panels):
+        notes.append("H_i missing from some runs' metrics: their window uses the grains' height at 3 tau_c instead")
+    return panels, notes
+
+
+def panel_colorbar(ax, mappable, label):
+    """A colour bar beside one panel, as tall as the panel after its equal aspect is applied."""
+    cax = ax.inset_axes((1.04, 0.0, 0.04, 1.0))
+    ax.get_figure().colorbar(mappable, cax=cax, label=label)
+
+
+def front_figure(panels, runs, study, panel_notes, title, fname, draw, explanation, out_dir, written):
+    """One panel per entry of `panels` (window around the front), `draw(ax, panel)` drawing its fluid; grains in
+    grey on top. Without panels: the placeholder."""
+    if not panels:
+        fig, ax = plt.subplots(figsize=(7.0, 4.0))
+        ax.text(0.5, 0.5, "no grain snapshots at 3 $\\tau_c$ to draw" if finished_submerged(runs)
+                else "no finished submerged run: no snapshots to draw", transform=ax.transAxes, ha="center")
+        ax.set_xlabel(r"$x$ (m, wall at 0)")
+        ax.set_ylabel(r"$y$ (m)")
+        ax.set_title(f"study {study}: {title}", fontsize=10)
+        finish(fig, [f"study {study}", *panel_notes, status_note(runs)])
+        save(fig, out_dir, fname, written)
+        return
+    ncols = min(len(panels), 2)
+    nrows = math.ceil(len(panels) / ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(5.6 * ncols, 3.4 * nrows + 1.0), squeeze=False)
+    axes = axes.ravel()
+    for ax in axes[len(panels):]:
+        ax.remove()
+    notes = [f"study {study}, runs " + ", ".join(f"{p['run_id'][:8]} (V = {fmt_volume(p['volume'])})"
+                                                  for p in panels), *explanation]
+    for ax, p in zip(axes, panels):
+        x0, x1, y0, y1 = p["window"]
+        if p["fluid"] is None:
+            ax.text(0.5, 0.85, "no fluid snapshot: grains only", transform=ax.transAxes, ha="center", fontsize=8)
+            notes.append(f"run {p['run_id'][:8]} has no fluid snapshot at 3 tau_c")
+        elif not p["fluid"].usable():
+            ax.text(0.5, 0.85, "fluid grid under 2 x 2 cells", transform=ax.transAxes, ha="center", fontsize=8)
+        else:
+            draw(ax, p)
+        draw_grains(ax, p["grains"], facecolors=GRAIN_GREY, edgecolors="none")
+        ax.axvline(p["front"], color="k", lw=0.7, ls=":", zorder=4)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_aspect("equal")
+        ax.set_title(f"{run_label(runs, p['run_id'])}", fontsize=8)
+        ax.set_xlabel(r"$x$ (m, wall at 0; dotted: the front)")
+        ax.set_ylabel(r"$y$ (m)")
+    fig.suptitle(f"study {study}: {title}", fontsize=10)
+    notes += [*panel_notes, status_note(runs)]
+    finish(fig, notes)
+    save(fig, out_dir, fname, written)
+
+
+def front_vorticity_figure(panels, runs, study, panel_notes, out_dir, written):
+    def draw(ax, p):
+        g = p["fluid"]
+        omega, clean = vorticity(g)
+        lo_i, hi_i, lo_j, hi_j = g.window(*p["window"])
+        inside = clean[lo_j:hi_j, lo_i:hi_i]
+        window_omega = np.abs(omega[lo_j:hi_j, lo_i:hi_i])
+        peak = float(window_omega[inside].max()) if inside.any() else None
+        where = f"fig8 volume {p['volume']:.0f} run {p['run_id'][:8]}"
+        print(f"figures.py: {where}: max |omega_z| = {peak:.6g} 1/s" if peak is not None else
+              f"figures.py: {where}: max |omega_z| = n/a (no interior fluid cell in the window)")
+        limit = peak or 1.0
+        xe, ye = g.edges()
+        mesh = ax.pcolormesh(xe, ye, np.ma.masked_invalid(omega), cmap="RdBu_r", vmin=-limit, vmax=limit,
+                             shading="flat", zorder=1)
+        panel_colorbar(ax, mesh, r"$\omega_z$ (1/s)")
+
+    front_figure(panels, runs, study, panel_notes, "vorticity at the front, $t = 3\\,\\tau_c$ (cf. the paper's Fig. 8)",
+                 "fig8_front_vorticity.png", draw,
+                 ("omega_z = d(uy)/dx - d(ux)/dy (numpy.gradient on the coarse fluid grid), blank where the fluid "
+                  "fraction < 0.5; grains in grey",
+                  "colour scale: +/- the largest |omega_z| in the window over cells whose stencil (cell and four "
+                  "neighbours) is all fluid and inside the grid"),
+                 out_dir, written)
+
+
+def front_streamlines_figure(panels, runs, study, panel_notes, out_dir, written):
+    def draw(ax, p):
+        g = p["fluid"]
+        xe, ye = g.edges()
+        mesh = ax.pcolormesh(xe, ye, g.speed(), cmap=FLUID_CMAP, shading="flat", zorder=1)
+        panel_colorbar(ax, mesh, r"fluid speed $|u|$ (m/s)")
+        lo_i, hi_i, lo_j, hi_j = g.window(*p["window"], pad=1)
+        if hi_i - lo_i < 2 or hi_j - lo_j < 2:
+            return
+        solid = g.fraction[lo_j:hi_j, lo_i:hi_i] <= 0.0
+        ux = np.where(solid, np.nan, g.ux[lo_j:hi_j, lo_i:hi_i])
+        uy = np.where(solid, np.nan, g.uy[lo_j:hi_j, lo_i:hi_i])
+        moving = ~solid & (np.hypot(np.nan_to_num(ux), np.nan_to_num(uy)) > 0.0)
+        if not moving.any():
+            ax.text(0.5, 0.85, "fluid at rest in the window", transform=ax.transAxes, ha="center", fontsize=8)
+            return
+        ax.streamplot(g.x[lo_i:hi_i], g.y[lo_j:hi_j], ux, uy, density=1.3, color="0.15", linewidth=0.6,
+                      arrowsize=0.7, zorder=2)
+
+    front_figure(panels, runs, study, panel_notes,
+                 "streamlines at the front, $t = 3\\,\\tau_c$ (cf. the paper's Fig. 9)",
+                 "fig9_front_streamlines.png", draw,
+                 ("streamlines of the block-averaged fluid velocity over its speed |u| (blank where grains fill "
+                  "the block); grains in grey",), out_dir, written)
+
+
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--db", required=True, help="results database (SQLite)")
@@ -458,6 +856,10 @@ def main(argv):
     pore_pressure_figure(runs, args.study, str(out_dir), written)
     froude_figure(runs, colours, args.study, str(out_dir), written)
     profiles_figure(con, runs, args.study, str(out_dir), written)
+    snapshots_figure(con, runs, args.study, str(out_dir), written)
+    panels, panel_notes = front_panels(con, runs)
+    front_vorticity_figure(panels, runs, args.study, panel_notes, str(out_dir), written)
+    front_streamlines_figure(panels, runs, args.study, panel_notes, str(out_dir), written)
     for path in written:
         print(f"figures.py: wrote {path}")
     return 0

@@ -3,6 +3,7 @@
 // computed by hand.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -23,6 +24,10 @@ struct SyntheticRun {
   std::map<std::string, double> metrics;
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> series;  // name -> (t, value)
   std::map<double, std::pair<std::vector<double>, std::vector<double>>> profiles;     // t_tau_c -> (x_m, h_m)
+  // Schema version 2 snapshots: t_tau_c -> one (x_m, y_m, r_m, speed_m_s) per grain (grain = its index), and
+  // t_tau_c -> one (x_m, y_m, ux_m_s, uy_m_s, fluid_fraction) per cell of the coarse fluid grid.
+  std::map<double, std::vector<std::array<double, 4>>> grain_snapshots;
+  std::map<double, std::vector<std::array<double, 5>>> fluid_snapshots;
   std::string labels_json = "{}";  // study_runs.labels_json: the varied paths and this run's values
   std::string id;                  // run id; empty: derived from volume, fluid and seed
 };
@@ -85,6 +90,24 @@ class SyntheticDatabase {
               "INSERT INTO profiles (run_id, t_tau_c, x_m, from_final_state, h_m) VALUES (?1, ?2, ?3, 0, "
               "?4)");
           q.bind(1, id).bind(2, t).bind(3, outline.first[k]).bind(4, outline.second[k]);
+          q.run();
+        }
+      for (const auto& [t, grains] : r.grain_snapshots)
+        for (std::size_t k = 0; k < grains.size(); ++k) {
+          auto q = connection_.prepare(
+              "INSERT INTO grain_snapshots (run_id, t_tau_c, grain, x_m, y_m, r_m, speed_m_s) "
+              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+          q.bind(1, id).bind(2, t).bind(3, static_cast<long long>(k));
+          for (int c = 0; c < 4; ++c) q.bind(4 + c, grains[k][c]);
+          q.run();
+        }
+      for (const auto& [t, cells] : r.fluid_snapshots)
+        for (const auto& cell : cells) {
+          auto q = connection_.prepare(
+              "INSERT INTO fluid_snapshots (run_id, t_tau_c, x_m, y_m, ux_m_s, uy_m_s, fluid_fraction) "
+              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+          q.bind(1, id).bind(2, t);
+          for (int c = 0; c < 5; ++c) q.bind(3 + c, cell[c]);
           q.run();
         }
     }

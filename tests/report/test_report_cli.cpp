@@ -245,11 +245,13 @@ TEST_F(ReportCli, TexIsBalancedAndRowsMatchTheirColumns) {
   }
 }
 
-/// Every figure of report/figures.py: a whole PNG each, and no temporary file left beside them.
+/// Every figure of report/figures.py: a whole PNG each, and no temporary file left beside them. Figures 2, 8
+/// and 9 are written also without snapshots (a placeholder with a note).
 void expect_all_figures(const fs::path& out) {
   for (const char* f : {"fig3a_runout_evolution.png", "fig4a_ke_evolution.png", "fig3b_runout_final.png",
                         "fig4b_ke_total.png", "fig_table1_aoa.png", "fig5_pore_pressure.png",
-                        "fig6_froude.png", "fig7_profiles.png"}) {
+                        "fig6_froude.png", "fig7_profiles.png", "fig2_snapshots.png",
+                        "fig8_front_vorticity.png", "fig9_front_streamlines.png"}) {
     const std::string png = read(out / f);
     ASSERT_GT(png.size(), 1000u) << f;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
@@ -314,6 +316,67 @@ TEST_F(ReportCli, OutDrawsPorePressureFroudeAndProfileFiguresFromTheirData) {
   expect_all_figures(out);
   EXPECT_EQ(r.out.find("Traceback"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("Warning"), std::string::npos) << r.out;
+}
+
+// Figures 2, 8 and 9 from their snapshots: the seed-1 submerged runs at 10,000 and 20,000 cm3 (30,000 has
+// none) hold 200 grains (r = 1.5 mm) on a 40 x 5 lattice filling the L_i x H_i column and stretching to the
+// right with time, and a 60 x 20 fluid grid over 2 L_i x 2 H_i: blocks inside the grains' region are solid
+// (fraction 0, velocity 0), the others hold the solid-body vortex u = Omega (-(y - yc), x - xc) around a
+// point 0.5 H_i beside the front. Its vorticity is 2 Omega everywhere, which figures.py must find at 3 tau_c
+// in each panel.
+TEST_F(ReportCli, OutDrawsSnapshotAndFrontFiguresFromTheirData) {
+  constexpr double kOmega = 5.0;  // rad/s
+  constexpr double kRadius = 1.5e-3;
+  auto runs = design_runs();
+  for (auto& r : runs) {
+    const double k = r.volume_cm3 / 10000.0;
+    const double L_i = 0.2236 * std::sqrt(k), H_i = 0.2 * L_i;
+    r.metrics["L_i"] = L_i;
+    r.metrics["H_i"] = H_i;
+    if (r.fluid != "water" || r.seed != 1 || r.volume_cm3 > 20000.0) continue;
+    for (const double t : {0.0, 1.0, 3.0, 6.0, 9.0}) {
+      const double stretch = 1.0 + 0.05 * t;
+      auto& grains = r.grain_snapshots[t];
+      for (int j = 0; j < 5; ++j)
+        for (int i = 0; i < 40; ++i) {
+          const double x0 = (i + 0.5) * L_i / 40.0;
+          grains.push_back(
+              {x0 * stretch, (j + 0.5) * H_i / 5.0, kRadius, 0.1 * x0 / L_i * std::exp(-t / 3.0)});
+        }
+      const double front = 39.5 / 40.0 * L_i * stretch + kRadius;
+      const double xc = front + 0.5 * H_i, yc = 0.5 * H_i;
+      auto& cells = r.fluid_snapshots[t];
+      for (int j = 0; j < 20; ++j)
+        for (int i = 0; i < 60; ++i) {
+          const double x = (i + 0.5) * 2.0 * L_i / 60.0, y = (j + 0.5) * 2.0 * H_i / 20.0;
+          if (x < L_i * stretch && y < H_i)
+            cells.push_back({x, y, 0.0, 0.0, 0.0});
+          else
+            cells.push_back({x, y, -kOmega * (y - yc), kOmega * (x - xc), 1.0});
+        }
+    }
+  }
+  const fs::path db = database({{"design", runs}});
+  const fs::path out = dir_ / "report";
+  const Result r = run("report --db " + db.string() + " --out " + out.string());
+  std::string why;
+  if (runout::report::find_python_with_matplotlib(why).empty())
+    GTEST_SKIP() << "matplotlib absent (" << why << "): figures not checked";
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  expect_all_figures(out);
+  EXPECT_EQ(r.out.find("Traceback"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("Warning"), std::string::npos) << r.out;
+  // One line per Fig. 8 panel. numpy.gradient is exact for the linear field; the grain-covered blocks' zero
+  // velocity would spoil the cells beside them, which figures.py leaves out of the maximum (only cells whose
+  // whole stencil is fluid and inside the grid count).
+  const std::regex line(R"(figures\.py: fig8 volume (\d+) run (\S+): max \|omega_z\| = ([-+0-9.eE]+) 1/s)");
+  std::vector<std::string> volumes;
+  for (std::sregex_iterator m(r.out.begin(), r.out.end(), line), end; m != end; ++m) {
+    volumes.push_back((*m)[1].str());
+    EXPECT_EQ((*m)[2].str(), "design-w") << m->str();  // the run id's first 8 characters
+    EXPECT_NEAR(std::stod((*m)[3].str()), 2.0 * kOmega, 0.05 * 2.0 * kOmega) << m->str();
+  }
+  EXPECT_EQ(volumes, (std::vector<std::string>{"10000", "20000"})) << r.out;
 }
 
 // report/accuracy.py on a one-at-a-time study: the first run's point is the reference, the all-null point the
