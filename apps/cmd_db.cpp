@@ -290,6 +290,31 @@ std::vector<Command> add_db_commands(CLI::App& app) {
                         return guarded([&] { return show(*store, args->run_id, args->as_json); });
                       },
                       false});
+  auto* migrate_cmd = app.add_subcommand(
+      "migrate", "Bring a results database written by an older runout up to this runout's schema version");
+  migrate_cmd->add_option("--db", args->db_path, "results database (SQLite)")->required();
+  commands.push_back({migrate_cmd,
+                      [args] {
+                        std::error_code ec;
+                        if (!std::filesystem::exists(args->db_path, ec)) {
+                          std::cerr << "runout: error: --db: no results database at " << args->db_path
+                                    << "\n";
+                          return kExitBadInput;
+                        }
+                        try {
+                          db::Connection connection(args->db_path, db::OpenMode::existing);
+                          const int before = db::schema_version(connection);
+                          const int steps = db::migrate(connection);
+                          std::cout << "results database " << args->db_path << ": schema version " << before
+                                    << (steps ? " -> " + std::to_string(db::kSchemaVersion) : " (current)")
+                                    << "\n";
+                          return kExitOk;
+                        } catch (const db::DbError& e) {
+                          std::cerr << "runout: error: --db: " << e.what() << "\n";
+                          return kExitBadInput;
+                        }
+                      },
+                      false});
   return commands;
 }
 

@@ -172,7 +172,7 @@ void require_current_schema(const Connection& connection) {
     throw DbError(connection.path(), "open",
                   "schema version " + std::to_string(version) + " is older than this runout's (" +
                       std::to_string(kSchemaVersion) +
-                      "): open it read-write once (e.g. `runout plan`) to migrate");
+                      "): `runout migrate --db " + connection.path() + "` brings it up to date");
 }
 
 }  // namespace runout::db

@@ -2,11 +2,11 @@
 // built runout binary run on it; exit codes, messages, and nothing created or changed by reading.
 #include <gtest/gtest.h>
 
-#include "tests/support/run_cli.hpp"
-
 #include <nlohmann/json.hpp>
 
+#include "db/migrate.hpp"
 #include "db_test_support.hpp"
+#include "tests/support/run_cli.hpp"
 
 namespace runout::db::testing {
 namespace {
@@ -74,6 +74,41 @@ TEST(DbCliErrors, NotADatabaseIsExitTwo) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_TRUE(has(r.output, "not an SQLite database")) << r.output;
   EXPECT_EQ(read_text(dir / "notes.txt"), "hello\n");
+}
+
+// A database written before the snapshot tables (schema 1) is refused by the read-only commands with the
+// command that fixes it; `runout migrate` brings it to the current version keeping its rows, and is a no-op
+// the second time.
+TEST(DbCliMigrate, AVersionOneDatabaseIsNamedThenMigratedKeepingItsRows) {
+  TempDir dir;
+  const fs::path db = dir / "old.db";
+  {
+    Connection c(db, OpenMode::create);
+    c.exec(migrations().at(0).sql);
+    c.exec("PRAGMA user_version = 1");
+    c.exec("INSERT INTO runs (id, case_json, status) VALUES ('r1', '{}', 'pending')");
+  }
+  const Result refused = runout("status --db " + db.string());
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_TRUE(has(refused.output, "schema version 1 is older")) << refused.output;
+  EXPECT_TRUE(has(refused.output, "runout migrate --db " + db.string())) << refused.output;
+  const Result migrated = runout("migrate --db " + db.string());
+  EXPECT_EQ(migrated.exit_code, 0) << migrated.output;
+  EXPECT_TRUE(has(migrated.output, "schema version 1 -> " + std::to_string(kSchemaVersion)))
+      << migrated.output;
+  {
+    Connection c(db, OpenMode::readonly);
+    EXPECT_EQ(schema_version(c), kSchemaVersion);
+    EXPECT_EQ(c.query_int64("SELECT count(*) FROM runs"), 1);
+    EXPECT_EQ(c.query_int64("SELECT count(*) FROM grain_snapshots"), 0);
+  }
+  EXPECT_EQ(runout("status --db " + db.string()).exit_code, 0);
+  const Result again = runout("migrate --db " + db.string());
+  EXPECT_EQ(again.exit_code, 0);
+  EXPECT_TRUE(has(again.output, "(current)")) << again.output;
+  const Result missing = runout("migrate --db " + (dir / "none.db").string());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir / "none.db"));
 }
 
 TEST_F(DbCli, StatusCountsEveryStatusAndListsWhatNeedsAttention) {
