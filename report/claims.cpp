@@ -197,7 +197,7 @@ ClaimSet parse_claims(const json& doc, const std::string& origin) {
   const Parser p(origin);
   if (!doc.is_object()) p.fail("(top level)", doc, "an object");
   p.only_keys(doc, "(top level)",
-              {"version", "fixed", "source", "groups", "rules", "derived_metrics", "claims"});
+              {"version", "fixed", "history", "source", "groups", "rules", "derived_metrics", "claims"});
   ClaimSet set;
   set.version = p.integer(doc, "(top level)", "version", 1);
   if (doc.contains("source")) set.source = p.text(doc, "(top level)", "source");
@@ -535,23 +535,30 @@ void evaluate_trend(const Context& ctx, const Claim& c, const Points& p, ClaimRe
 }
 
 void evaluate_constant(const Context& ctx, const Claim& c, ClaimResult& result) {
+  // An equivalence test (claims.json version 2): "roughly constant" is shown only when the whole confidence
+  // interval of the change over the volumes, slope_ci * (V_max - V_min) / |mean|, lies inside
+  // +/- constant_max_rel_change. An interval that merely includes 0 is no evidence of constancy: with few
+  // volumes or a large scatter it includes large changes too (version 1 passed on it).
   const Points p = trend_points(ctx, c);
   if (!fittable(ctx, p, result)) return;
   const LineFit f = fit_line(p.x, p.y, ctx.rules.confidence);
   const Summary y = summarize(p.y);
   const auto [vmin, vmax] = std::minmax_element(p.volumes_with_data.begin(), p.volumes_with_data.end());
-  const double rel = std::abs(f.slope) * (*vmax - *vmin) / std::abs(y.mean);
-  const bool includes_zero = f.ci_low <= 0.0 && f.ci_high >= 0.0;
-  const bool small = rel < ctx.rules.constant_max_rel_change;
+  const double span = (*vmax - *vmin) / std::abs(y.mean);
+  const double rel = f.slope * span, rel_low = f.ci_low * span, rel_high = f.ci_high * span;
+  const double limit = ctx.rules.constant_max_rel_change;
+  const bool inside = rel_low > -limit && rel_high < limit;
   result.numbers["fit"] = fit_json(f);
   result.numbers["relative_change"] = rel;
-  result.numbers["max_relative_change"] = ctx.rules.constant_max_rel_change;
-  result.verdict = includes_zero || small ? Verdict::pass : Verdict::fail;
-  result.reason = fit_text(f) + (includes_zero ? " includes 0" : " excludes 0") + "; change over " +
-                  format_volume(*vmin) + "-" + format_volume(*vmax) +
+  result.numbers["relative_change_ci"] = {rel_low, rel_high};
+  result.numbers["max_relative_change"] = limit;
+  result.verdict = inside ? Verdict::pass : Verdict::fail;
+  result.reason = fit_text(f) + "; change over " + format_volume(*vmin) + "-" + format_volume(*vmax) +
                   " cm3 = " + format_number(100.0 * rel, 2) + "% of the mean " + format_number(y.mean) +
-                  (small ? " < " : " >= ") + format_number(100.0 * ctx.rules.constant_max_rel_change, 2) +
-                  "%" + missing_note(p);
+                  ", " + format_number(100.0 * ctx.rules.confidence, 2) + "% interval [" +
+                  format_number(100.0 * rel_low, 2) + "%, " + format_number(100.0 * rel_high, 2) + "%] " +
+                  (inside ? "inside" : "not inside") + " +/- " + format_number(100.0 * limit, 2) + "%" +
+                  missing_note(p);
 }
 
 }  // namespace

@@ -294,12 +294,42 @@ TEST_F(ReportStudy, DifferenceWithinItsStandardErrorFails) {
     }
 }
 
+// "Roughly constant" is an equivalence test (claims.json version 2): the interval of the relative change over
+// the volumes must lie inside +/- 10%. The design's dry angle (30 deg, residuals -1, 0, +1 at 3 volumes) has
+// slope 0 and se_slope = sqrt(6 / 7 / 6e8) per cm3, so the interval is +/- t_{0.975,7} se (20,000 / 30) =
+// +/- 5.96%: PASS. Three times the scatter (residuals -3, 0, +3) leaves the slope at 0 and its interval
+// including 0 (version 1 passed on that), but the change interval is +/- 17.9%: not shown constant, FAIL.
+TEST_F(ReportStudy, ConstantIsShownOnlyWhenTheWholeChangeIntervalIsWithinTenPercent) {
+  const ClaimSet claims = parse_claims(small_claims(), "inline");
+  for (const double scatter : {1.0, 3.0}) {
+    auto runs = design_runs();
+    for (auto& r : runs)
+      if (r.fluid == "none") r.metrics["aoa_min_deg"] = 30.0 + scatter * (r.seed - 2);
+    SyntheticDatabase db(dir_ / ("constant" + std::to_string(static_cast<int>(scatter)) + ".db"));
+    db.add_study("design", runs);
+    const runout::db::Connection c(db.path(), runout::db::OpenMode::readonly);
+    const auto results = evaluate_claims(claims, load_study(c, "design", "current0commit"));
+    const auto it =
+        std::find_if(results.begin(), results.end(), [](const auto& r) { return r.id == "aoa-dry-flat"; });
+    ASSERT_NE(it, results.end());
+    const double half = 2.364624 * std::sqrt(6.0 * scatter * scatter / 7.0 / 6e8) * 20000.0 / 30.0;
+    const auto& ci = it->numbers.at("relative_change_ci");
+    EXPECT_NEAR(ci.at(0).get<double>(), -half, 1e-6) << it->reason;
+    EXPECT_NEAR(ci.at(1).get<double>(), half, 1e-6) << it->reason;
+    EXPECT_NEAR(it->numbers.at("relative_change").get<double>(), 0.0, 1e-9);
+    EXPECT_EQ(it->verdict, scatter == 1.0 ? Verdict::pass : Verdict::fail) << it->reason;
+    EXPECT_NE(it->reason.find(scatter == 1.0 ? "] inside +/- 10%" : "] not inside +/- 10%"),
+              std::string::npos)
+        << it->reason;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // The shipped claims file
 
 TEST(ReportClaimsFile, VersionedAndCoversThePapersSummaryAndTable1) {
   const ClaimSet claims = load_claims(fs::path(RUNOUT_SOURCE_DIR) / "report" / "claims.json");
-  EXPECT_EQ(claims.version, 1);
+  EXPECT_EQ(claims.version, 2);  // 2: the equivalence form of "constant"
   EXPECT_DOUBLE_EQ(claims.rules.confidence, 0.95);
   std::set<std::string> ids;
   for (const auto& c : claims.claims) ids.insert(c.id);
