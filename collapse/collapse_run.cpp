@@ -546,6 +546,13 @@ FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_
       std::llround(spec.water.rest_tau_c * geo.tau_c / plan.dt_dem / plan.substeps) * plan.substeps;
   run_steps(lmp, steps, needs_setup);
   if (rest_steps) *rest_steps = steps;
+  if (steps == 0) {
+    // No rest (water.rest_tau_c = 0): a setup must still create the fluid (the fix builds its lattice at
+    // init) and assign the restart's per-atom data. Its second init of the wall fixes is harmless: the
+    // collapse runs in the instance rebuilt from the t = 0 checkpoint, whose walls are defined afresh.
+    lmp.command("run 0 post no");
+    needs_setup = false;
+  }
   // The box reaches the tank's end wall before the collapse. Not earlier: this LAMMPS refuses change_box
   // while per-atom data read from the column's restart file (wall and pair contact histories) is still
   // unassigned, i.e. until the first run's setup; the documented way out, a "run 0", would init the wall
@@ -553,13 +560,8 @@ FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_
   // WallCollision.ThisLammpsConvertsTheTsujiWallDampingAgainAtEveryInit). The rest's own run did that
   // setup. The collapse then runs in an instance rebuilt from the t = 0 checkpoint, box included.
   const double pad = 2.0 * geo.r_max;
-  if (plan.tank_length > sc.L_box) {
-    if (steps == 0) {  // no rest: the setup that assigns the restart's data
-      lmp.command("run 0 post no");
-      needs_setup = false;
-    }
+  if (plan.tank_length > sc.L_box)
     lmp.command("change_box all x final " + num(-pad) + " " + num(plan.tank_length + pad) + " units box");
-  }
   return plan;
 }
 

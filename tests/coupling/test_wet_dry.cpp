@@ -113,6 +113,20 @@ TEST(PaperTank, SubmergedRunInTheAuthorsTankCompletesWithTheBoxReachingItsEndWal
   EXPECT_GT(runout, 0.0);  // the front has left the gate position L_i
 }
 
+// water.rest_tau_c = 0 (no coupled rest before the gate opens) failed at the first sample: no run had set
+// the coupling fix up, so there was no fluid to checkpoint ("the fluid is not set up yet"). A zero-step setup
+// now creates it; the run completes with no rest steps and a finite, positive KE.
+TEST(NoCoupledRest, SubmergedRunWithoutTheRestCompletes) {
+  nlohmann::json c = {{"volume_cm3", 2000}, {"aspect_ratio", 0.2}, {"fluid", "water"},
+                      {"seed", 1},          {"t_end_tau_c", 0.5},  {"grains", {{"scale", 4.0}}}};
+  c["water"] = {{"dx_m", 4e-4}, {"les", "smagorinsky"}, {"target_lattice_velocity", 0.1}, {"rest_tau_c", 0}};
+  const nlohmann::json m = run_in_temp_dir(resolve_case(c), "runout-norest");
+  EXPECT_EQ(m.at("rest_dem_steps").at("value").get<double>(), 0.0);
+  const double ke = m.at("ke_peak_norm").at("value").get<double>();
+  EXPECT_TRUE(std::isfinite(ke));
+  EXPECT_GT(ke, 0.0);
+}
+
 /// The rows of a CSV file written by the simulation (header, then numbers), as columns by name.
 std::map<std::string, std::vector<double>> read_csv_columns(const std::filesystem::path& path) {
   std::ifstream in(path);
