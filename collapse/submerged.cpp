@@ -204,22 +204,38 @@ WetSample measure_wet(const WetContext& ctx, LammpsSession& lmp, const GrainStat
   return w;
 }
 
+namespace {
+
+/// The lattice's velocity field (lattice units, row-major j * nx + i) and PSM solid fraction.
+struct LatticeFields {
+  int nx = 0, ny = 0;
+  std::vector<double> rho, ux, uy, solid;
+};
+LatticeFields lattice_fields(const lbm::Solver& solver) {
+  LatticeFields f;
+  f.nx = solver.nx();
+  f.ny = solver.ny();
+  solver.fields(f.rho, f.ux, f.uy);
+  f.solid = solver.psm().solid_fraction();
+  return f;
+}
+
+}  // namespace
+
 Vortices find_vortices(const WetContext& ctx, LammpsSession& lmp, double front_x) {
   const CaseSpec& spec = *ctx.spec;
   const CaseGeometry& geo = *ctx.geo;
   FixLbmPsm& fix = fluid_fix(lmp);
-  const lbm::Solver& solver = fix.solver();
   const lbm::Units& u = fix.units();
-  const int nx = solver.nx(), ny = solver.ny();
-  std::vector<double> rho, ux, uy;
-  solver.fields(rho, ux, uy);
+  const LatticeFields fields = lattice_fields(fix.solver());
+  const int nx = fields.nx, ny = fields.ny;
+  const std::vector<double>&ux = fields.ux, &uy = fields.uy, &solid = fields.solid;
   // Q = (|Omega|^2 - |S|^2) / 2 from central differences, physical units [1/s^2].
   const double inv_dt = 1.0 / u.dt();
   const double g_red = spec.dem.gravity * (1.0 - spec.water.density / spec.grains.density);
   const double rate = std::sqrt(g_red * geo.H_i) / geo.H_i;  // the collapse's rate scale [1/s]
   const double q_min = rate * rate;
   const double min_area_cells = kPi * geo.mean_diameter * geo.mean_diameter / (u.dx() * u.dx());
-  const std::vector<double> solid = solver.psm().solid_fraction();
   auto at = [&](const std::vector<double>& f, int i, int j) {
     return f[static_cast<std::size_t>(j) * nx + i];
   };
@@ -273,12 +289,10 @@ Vortices find_vortices(const WetContext& ctx, LammpsSession& lmp, double front_x
 
 CoarseFluid coarse_fluid_velocity(LammpsSession& lmp, std::size_t max_blocks) {
   FixLbmPsm& fix = fluid_fix(lmp);
-  const lbm::Solver& solver = fix.solver();
   const lbm::Units& u = fix.units();
-  const int nx = solver.nx(), ny = solver.ny();
-  std::vector<double> rho, ux, uy;
-  solver.fields(rho, ux, uy);
-  const std::vector<double> solid = solver.psm().solid_fraction();
+  const LatticeFields fields = lattice_fields(fix.solver());
+  const int nx = fields.nx, ny = fields.ny;
+  const std::vector<double>&ux = fields.ux, &uy = fields.uy, &solid = fields.solid;
   CoarseFluid out;
   const double cells = static_cast<double>(nx) * ny;
   out.block = std::max(1, static_cast<int>(std::ceil(std::sqrt(cells / static_cast<double>(max_blocks)))));

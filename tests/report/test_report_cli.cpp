@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -122,6 +123,10 @@ class ReportCli : public ::testing::Test {
        "group": "submerged", "sign": "+"}]})";
     return p;
   }
+  /// `report --out` on the study "design" of `runs`: exit 0, every figure, no traceback or warning. Its
+  /// output, or nullopt when no python3 has matplotlib (`why` says why; the caller skips).
+  std::optional<Result> report_figures(std::vector<runout::report::testing::SyntheticRun> runs,
+                                       std::string& why);
   fs::path dir_;
 };
 
@@ -261,6 +266,19 @@ void expect_all_figures(const fs::path& out) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left a temporary file";
 }
 
+std::optional<Result> ReportCli::report_figures(std::vector<runout::report::testing::SyntheticRun> runs,
+                                                std::string& why) {
+  const fs::path db = database({{"design", std::move(runs)}});
+  const fs::path out = dir_ / "report";
+  const Result r = run("report --db " + db.string() + " --out " + out.string());
+  if (runout::report::find_python_with_matplotlib(why).empty()) return std::nullopt;
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  expect_all_figures(out);
+  EXPECT_EQ(r.out.find("Traceback"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("Warning"), std::string::npos) << r.out;
+  return r;
+}
+
 // The design study has no pore pressure, Froude series or profiles: figures 5-7 are written with a note.
 TEST_F(ReportCli, OutWritesTablesAndPngFigures) {
   const fs::path db = database({{"design", design_runs()}});
@@ -306,16 +324,9 @@ TEST_F(ReportCli, OutDrawsPorePressureFroudeAndProfileFiguresFromTheirData) {
         r.profiles[time] = {x, h};
       }
   }
-  const fs::path db = database({{"design", runs}});
-  const fs::path out = dir_ / "report";
-  const Result r = run("report --db " + db.string() + " --out " + out.string());
   std::string why;
-  if (runout::report::find_python_with_matplotlib(why).empty())
-    GTEST_SKIP() << "matplotlib absent (" << why << "): figures not checked";
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  expect_all_figures(out);
-  EXPECT_EQ(r.out.find("Traceback"), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find("Warning"), std::string::npos) << r.out;
+  const std::optional<Result> r = report_figures(runs, why);
+  if (!r) GTEST_SKIP() << "matplotlib absent (" << why << "): figures not checked";
 }
 
 // Figures 2, 8 and 9 from their snapshots: the seed-1 submerged runs at 10,000 and 20,000 cm3 (30,000 has
@@ -356,27 +367,20 @@ TEST_F(ReportCli, OutDrawsSnapshotAndFrontFiguresFromTheirData) {
         }
     }
   }
-  const fs::path db = database({{"design", runs}});
-  const fs::path out = dir_ / "report";
-  const Result r = run("report --db " + db.string() + " --out " + out.string());
   std::string why;
-  if (runout::report::find_python_with_matplotlib(why).empty())
-    GTEST_SKIP() << "matplotlib absent (" << why << "): figures not checked";
-  EXPECT_EQ(r.exit_code, 0) << r.out;
-  expect_all_figures(out);
-  EXPECT_EQ(r.out.find("Traceback"), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find("Warning"), std::string::npos) << r.out;
+  const std::optional<Result> r = report_figures(runs, why);
+  if (!r) GTEST_SKIP() << "matplotlib absent (" << why << "): figures not checked";
   // One line per Fig. 8 panel. numpy.gradient is exact for the linear field; the grain-covered blocks' zero
   // velocity would spoil the cells beside them, which figures.py leaves out of the maximum (only cells whose
   // whole stencil is fluid and inside the grid count).
   const std::regex line(R"(figures\.py: fig8 volume (\d+) run (\S+): max \|omega_z\| = ([-+0-9.eE]+) 1/s)");
   std::vector<std::string> volumes;
-  for (std::sregex_iterator m(r.out.begin(), r.out.end(), line), end; m != end; ++m) {
+  for (std::sregex_iterator m(r->out.begin(), r->out.end(), line), end; m != end; ++m) {
     volumes.push_back((*m)[1].str());
     EXPECT_EQ((*m)[2].str(), "design-w") << m->str();  // the run id's first 8 characters
     EXPECT_NEAR(std::stod((*m)[3].str()), 2.0 * kOmega, 0.05 * 2.0 * kOmega) << m->str();
   }
-  EXPECT_EQ(volumes, (std::vector<std::string>{"10000", "20000"})) << r.out;
+  EXPECT_EQ(volumes, (std::vector<std::string>{"10000", "20000"})) << r->out;
 }
 
 // report/accuracy.py on a one-at-a-time study: the first run's point is the reference, the all-null point the
