@@ -5,7 +5,9 @@ Each study run carries its labels (the varied case paths and the values of its e
 point is its labels without the seed. The point whose labels are all null is the default; the point of the
 study's first run is the reference (the finest setting). For every point and metric (runout_norm,
 ke_peak_norm, t_ke_peak_tau_c) the error is its seed mean minus the reference's; the noise floor is the seed
-standard deviation at the default. Cost is the wall time of the run after the column's preparation (the
+standard deviation at the default. When the default has more seeds than the reference, a second default row
+uses only the reference's seeds (the same prepared columns): its error is the discretisation's alone, paired
+like the one-seed points, while the all-seed mean also carries the seed scatter. Cost is the wall time of the run after the column's preparation (the
 coupled rest and the collapse: wall_time_rest_s + wall_time_collapse_s), so that a cached column does not make
 a point look cheap.
 
@@ -32,6 +34,16 @@ METRICS = (
     ("t_ke_peak_tau_c", "t of KE peak / tau_c"),
 )
 COST = ("wall_time_rest_s", "wall_time_collapse_s")
+PAIRED_DEFAULT = (("paired-default", "true"),)
+
+
+def work(metrics):
+    """Load-independent cost of a run: (fluid node-updates, DEM atom-steps) of its coupled rest + collapse,
+    from lbm_nx * lbm_ny * fluid_steps and n_discs * dem_steps (NaN where a metric is missing). Wall times on a
+    shared machine vary with its load; these counts do not."""
+    fluid = metrics.get("lbm_nx", math.nan) * metrics.get("lbm_ny", math.nan) * metrics.get("fluid_steps", math.nan)
+    dem = metrics.get("n_discs", math.nan) * metrics.get("dem_steps", math.nan)
+    return fluid, dem  # the key of the default's row on the reference's seeds
 
 
 def point_key(labels):
@@ -90,11 +102,26 @@ def summarise(points):
         row = {"key": key, "name": point_name(key), "runs": len(entry["runs"]), "done": len(done)}
         costs = [sum(r["metrics"].get(c, math.nan) for c in COST) for r in done]
         row["cost_s"] = mean_sd(costs)[0]
+        row["work"] = tuple(mean_sd([work(r["metrics"])[k] for r in done])[0] for k in (0, 1))
         for metric, _ in METRICS:
             row[metric] = mean_sd([r["metrics"][metric] for r in done if metric in r["metrics"]])
         table.append(row)
     by_key = {row["key"]: row for row in table}
     reference = by_key[reference_key]
+    # The default on the reference's own seeds (the same prepared column): the discretisation error without
+    # the seed-to-seed scatter that its mean over all seeds carries. The one-seed points are paired already.
+    if default_key is not None:
+        ref_seeds = {r["seed"] for r in points[reference_key]["runs"] if r["status"] == "done"}
+        paired = [r for r in points[default_key]["runs"] if r["status"] == "done" and r["seed"] in ref_seeds]
+        if paired and len(paired) < by_key[default_key]["done"]:
+            seeds = ", ".join(str(s) for s in sorted(ref_seeds))
+            row = {"key": PAIRED_DEFAULT, "name": f"default, seed {seeds} (paired with the reference)",
+                   "runs": len(paired), "done": len(paired),
+                   "cost_s": mean_sd([sum(r["metrics"].get(c, math.nan) for c in COST) for r in paired])[0],
+                   "work": tuple(mean_sd([work(r["metrics"])[k] for r in paired])[0] for k in (0, 1))}
+            for metric, _ in METRICS:
+                row[metric] = mean_sd([r["metrics"][metric] for r in paired if metric in r["metrics"]])
+            table.insert(table.index(by_key[default_key]) + 1, row)
     for row in table:
         for metric, _ in METRICS:
             row["error_" + metric] = row[metric][0] - reference[metric][0]
@@ -110,20 +137,22 @@ def markdown(table, reference_key, default_key, noise, study):
     lines = [
         f"Study `{study}`: error = seed mean - the reference's (`{point_name(reference_key)}`); noise floor = seed "
         f"sd at the default ({'present' if default_key else 'no default point'}). Cost = wall time of the coupled "
-        "rest + collapse per run (s).",
+        "rest + collapse per run (s), as measured on a shared machine; the node-update and atom-step counts are the "
+        "load-independent cost.",
         "",
         "| point | runs done | cost (s) | " + " | ".join(f"{m} (mean)" for m, _ in METRICS) + " | "
-        + " | ".join(f"error {m}" for m, _ in METRICS) + " |",
-        "|---" * (3 + 2 * len(METRICS)) + "|",
+        + " | ".join(f"error {m}" for m, _ in METRICS) + " | fluid node-updates | DEM atom-steps |",
+        "|---" * (5 + 2 * len(METRICS)) + "|",
     ]
     for row in table:
         tag = " (reference)" if row["key"] == reference_key else (" (default)" if row["key"] == default_key else "")
         cells = [row["name"] + tag, f"{row['done']} / {row['runs']}", fmt(row["cost_s"], 3)]
         cells += [fmt(row[m][0]) for m, _ in METRICS]
         cells += [fmt(row["error_" + m], 3) if row["key"] != reference_key else "-" for m, _ in METRICS]
+        cells += [fmt(w, 3) for w in row["work"]]
         lines.append("| " + " | ".join(cells) + " |")
     lines.append(
-        "| noise floor (default, seed sd) | | | " + " | ".join(fmt(noise[m], 3) for m, _ in METRICS) + " | | | |"
+        "| noise floor (default, seed sd) | | | " + " | ".join(fmt(noise[m], 3) for m, _ in METRICS) + " | | | | | |"
     )
     return "\n".join(lines) + "\n"
 

@@ -426,6 +426,13 @@ TEST_F(ReportCli, AccuracyTableAgainstTheReferenceWithTheNoiseFloor) {
   EXPECT_NE(md.find("| default (default) | 3 / 3 | 250 | 0.42 | 0.012 | 3 | -0.03 | 0.001 | -0.5 |"),
             std::string::npos)
       << md;
+  // The default on the reference's seed (1) alone: 0.40 - 0.45, 0.010 - 0.011, 2 - 3.5.
+  EXPECT_NE(
+      md.find(
+          "| default, seed 1 (paired with the reference) | 1 / 1 | 250 | 0.4 | 0.01 | 2 | -0.05 | -0.001 | "
+          "-1.5 |"),
+      std::string::npos)
+      << md;
   EXPECT_NE(md.find("| water.dx_m = 0.0002 | 1 / 1 | 20 | 0.3 | 0.02 | 1.5 | -0.15 | 0.009 | -2 |"),
             std::string::npos)
       << md;
