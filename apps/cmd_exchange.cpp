@@ -112,13 +112,10 @@ int run_import(const ExchangeArgs& args) {
   try {  // the whole file is checked before the database is opened: a bad file creates nothing
     contents = db::read_export(doc, identity);
     db::check_database_path(args.db_path, db::OpenMode::create);
-  } catch (const db::ExportFormatError& e) {
-    std::cerr << "runout: error: " << args.in_path << ": " << e.what() << "\n";
-    return kExitBadInput;
   } catch (const db::DbError& e) {
     std::cerr << "runout: error: --db: " << e.what() << "\n";
     return kExitBadInput;
-  } catch (const std::invalid_argument& e) {  // a non-finite number in a case (canonical_json)
+  } catch (const std::exception& e) {  // ExportFormatError, or a non-finite number in a case (canonical_json)
     std::cerr << "runout: error: " << args.in_path << ": " << e.what() << "\n";
     return kExitBadInput;
   }

@@ -95,8 +95,6 @@ void write_file(const std::filesystem::path& path, const std::string& text) {
 /// appending it twice): every grain's position, radius and speed, and for a submerged run the fluid velocity
 /// on a coarse grid (coarse_fluid_velocity). The database ingests them (db/SCHEMA.md, grain_snapshots and
 /// fluid_snapshots).
-constexpr std::size_t kSnapshotMaxFluidBlocks = 16000;  // 10,000 cm^3 at paper scale: 280 x 56 blocks of
-                                                        // 16 x 16 cells (1.6 mm, ~1.1 mean diameters)
 
 std::string snapshot_name(const char* kind, double t_tau_c) {
   char name[64];

@@ -86,6 +86,9 @@ struct CoarseFluid {
   std::vector<double> x, y, ux, uy, fluid_fraction;  // block centres [m], velocity [m/s], [0, 1]
 };
 CoarseFluid coarse_fluid_velocity(LammpsSession& lmp, std::size_t max_blocks);
+/// The block budget of the snapshots a run writes: 10,000 cm^3 at paper scale gives 280 x 56 blocks of
+/// 16 x 16 cells (1.6 mm, ~1.1 mean diameters).
+inline constexpr std::size_t kSnapshotMaxFluidBlocks = 16000;
 
 /// Writes the fluid fields (.vti, physical units) atomically.
 void write_fluid_fields(LammpsSession& lmp, const std::string& path);

@@ -380,7 +380,6 @@ ImportSummary import_contents(Store& store, const ExportContents& contents, cons
       "VALUES (?1, ?2, ?3, ?4, ?5, ?5)");
   Statement insert_member =
       db.prepare("INSERT INTO study_runs (study, run_id, position, labels_json) VALUES (?, ?, ?, ?)");
-  Statement find_run = db.prepare("SELECT case_json, status, attempts FROM runs WHERE id = ?");
   Statement insert_run = db.prepare("INSERT INTO runs (id, case_json, status) VALUES (?, ?, 'pending')");
   Statement set_done = db.prepare(
       "UPDATE runs SET status = 'done', claimed_by = NULL, lease_expires = NULL, attempts = attempts + 1, "
@@ -396,18 +395,14 @@ ImportSummary import_contents(Store& store, const ExportContents& contents, cons
 
   for (const ImportedRun& run : contents.runs) {
     const std::string& id = run.id;
-    find_run.bind(1, id);
-    const bool known = find_run.step();
-    const std::string stored_case = known ? find_run.column_text(0) : "";
-    const std::string stored_status = known ? find_run.column_text(1) : "";
-    const std::int64_t attempts = known ? find_run.column_int64(2) : 0;
-    find_run.reset();
+    const std::optional<RunRow> stored = store.run(id);
+    const bool known = stored.has_value();
+    const std::int64_t attempts = known ? stored->attempts : 0;
     if (known) {
-      if (json::parse(stored_case) != json::parse(run.case_json))
+      if (json::parse(stored->case_json) != json::parse(run.case_json))
         throw std::invalid_argument("run " + id + " is in " + db.path() + " with a different case");
-      std::optional<RunRow> row = store.run(id);
-      const bool live = stored_status == "running" && row && !claim_is_dead(*row, store.now(), store.host());
-      if (stored_status == "done" || live || !run.done) {
+      const bool live = stored->status == "running" && !claim_is_dead(*stored, store.now(), store.host());
+      if (stored->status == "done" || live || !run.done) {
         ++(run.done ? summary.runs_kept : summary.runs_not_done);
         continue;
       }

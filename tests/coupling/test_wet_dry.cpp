@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "collapse/collapse_run.hpp"
+#include "collapse/submerged.hpp"
 
 namespace runout {
 namespace {
@@ -190,7 +191,7 @@ TEST(FlowSnapshots, GrainSpeedsGiveTheKineticEnergyAndFluidBlocksStayWithinTheLa
     const auto fluid = read_csv_columns(out / "snapshots" / (std::string("fluid_") + name));
     const auto& x = fluid.at("x_m");
     ASSERT_FALSE(x.empty());
-    EXPECT_LE(x.size(), 16000u);
+    EXPECT_LE(x.size(), kSnapshotMaxFluidBlocks);
     const double u_max = series.at("max_lattice_velocity")[k] * speed_scale;
     double block_max = 0.0;
     for (std::size_t b = 0; b < x.size(); ++b) {
