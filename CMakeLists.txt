@@ -22,11 +22,13 @@ find_package(OpenMP)
 enable_testing()
 
 # Code version recorded in every run's provenance: read at build time (a configure-time value goes stale).
+# The simulation-code fingerprint covers the compiler and flags too (cmake/git_version.cmake).
+set(RUNOUT_BUILD_ID "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE} LAMMPS ${LAMMPS_VERSION}")
 add_custom_target(runout_git_version ALL
   COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/runout_git_version.hpp
-          -P ${CMAKE_SOURCE_DIR}/cmake/git_version.cmake
+          "-DBUILD_ID=${RUNOUT_BUILD_ID}" -P ${CMAKE_SOURCE_DIR}/cmake/git_version.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/runout_git_version.hpp
-  COMMENT "Recording the git commit")
+  COMMENT "Recording the git commit and the simulation-code fingerprint")
 
 # Dependency direction: lbmcore <- lammps-fix <- collapse <- apps; tests sit on top.
 add_subdirectory(lbmcore)

@@ -21,7 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-db::CodeVersion this_code() { return {RUNOUT_GIT_COMMIT, RUNOUT_GIT_DIRTY != 0, RUNOUT_VERSION}; }
+db::CodeVersion this_code() {
+  return {RUNOUT_GIT_COMMIT, RUNOUT_GIT_DIRTY != 0, RUNOUT_VERSION, RUNOUT_SIMULATION_CODE};
+}
 
 fs::path this_executable() {
   std::error_code ec;

@@ -14,7 +14,7 @@
 #include "apps/commands.hpp"
 #include "db/migrate.hpp"
 #include "db/store.hpp"
-#include "runout_git_version.hpp"  // RUNOUT_GIT_COMMIT: a done run by another commit is stale
+#include "runout_git_version.hpp"  // RUNOUT_GIT_COMMIT, RUNOUT_SIMULATION_CODE: what makes a done run stale
 
 namespace runout::cli {
 namespace {
@@ -92,7 +92,7 @@ int print_status(const db::Store& store, const std::string& study_name) {
     studies = {*it};
   }
   std::cout << "results database " << store.connection().path() << " (schema version " << db::kSchemaVersion
-            << "), code " << RUNOUT_GIT_COMMIT << "\n";
+            << "), code " << RUNOUT_GIT_COMMIT << ", simulation code " << RUNOUT_SIMULATION_CODE << "\n";
   if (studies.empty()) std::cout << "no studies registered\n";
   const double now = store.now();
   for (const db::StudyRow& study : studies) {
@@ -100,13 +100,17 @@ int print_status(const db::Store& store, const std::string& study_name) {
     std::map<std::string, int> counts;
     std::vector<std::string> lines;
     std::map<std::string, int> not_available;  // reason -> runs
-    std::map<std::string, int> stale;          // commit -> runs (after a commit every done run is stale)
+    std::map<std::string, int> stale;          // what made them -> runs (db::is_stale)
     for (const db::RunRow& run : runs) {
-      const std::string status = db::effective_status(run, RUNOUT_GIT_COMMIT, now, store.host());
+      const std::string status =
+          db::effective_status(run, RUNOUT_GIT_COMMIT, now, store.host(), RUNOUT_SIMULATION_CODE);
       ++counts[status];
       if (status == "not_available")
         ++not_available[first_line(run.error.value_or("not available in this build"))];
-      if (status == "stale") ++stale[run.code_commit.value_or("unknown")];
+      if (status == "stale") {
+        const auto made_by = db::simulation_code_of(run);
+        ++stale[made_by ? "simulation code " + *made_by : "commit " + run.code_commit.value_or("unknown")];
+      }
       const std::string why = attention(run, status, now);
       if (!why.empty())
         lines.push_back(run.id.substr(0, 12) + "  " + labels_text(run.labels_json) + "  " + why);
@@ -122,9 +126,10 @@ int print_status(const db::Store& store, const std::string& study_name) {
     const auto runs_text = [](int n) { return std::to_string(n) + (n == 1 ? " run" : " runs"); };
     for (const auto& [reason, n] : not_available)
       std::cout << "  not available (" << runs_text(n) << "): " << reason << "\n";
-    for (const auto& [commit, n] : stale)
-      std::cout << "  stale (" << runs_text(n) << "): done by commit " << commit << ", this code is "
-                << RUNOUT_GIT_COMMIT << "; kept (`runout run --rerun-stale` reruns them)\n";
+    for (const auto& [made_by, n] : stale)
+      std::cout << "  stale (" << runs_text(n) << "): done by " << made_by << ", this build is commit "
+                << RUNOUT_GIT_COMMIT << ", simulation code " << RUNOUT_SIMULATION_CODE
+                << "; kept (`runout run --rerun-stale` reruns them)\n";
     if (!lines.empty()) {
       std::cout << "  needs attention:\n";
       for (const std::string& line : lines) std::cout << "    " << line << "\n";
@@ -139,7 +144,8 @@ json show_json(const db::Store& store, const db::RunRow& run) {
   json out;
   out["id"] = run.id;
   out["status"] = run.status;
-  out["effective_status"] = db::effective_status(run, RUNOUT_GIT_COMMIT, store.now(), store.host());
+  out["effective_status"] =
+      db::effective_status(run, RUNOUT_GIT_COMMIT, store.now(), store.host(), RUNOUT_SIMULATION_CODE);
   out["case"] = json::parse(run.case_json);
   out["studies"] = json::array();
   for (const auto& m : store.memberships(run.id))
@@ -176,7 +182,8 @@ json show_json(const db::Store& store, const db::RunRow& run) {
 }
 
 void print_show(const db::Store& store, const db::RunRow& run) {
-  const std::string status = db::effective_status(run, RUNOUT_GIT_COMMIT, store.now(), store.host());
+  const std::string status =
+      db::effective_status(run, RUNOUT_GIT_COMMIT, store.now(), store.host(), RUNOUT_SIMULATION_CODE);
   std::cout << "run " << run.id << "\n  status: " << status;
   if (status != run.status) std::cout << " (stored: " << run.status << ")";
   std::cout << "\n";

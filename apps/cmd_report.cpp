@@ -74,7 +74,7 @@ report::StudyData load(const Source& s) {
     throw BadInput("--study " + study + ": no such study in " + s.database +
                    " (it holds: " + (names.empty() ? "none" : names) + ")");
   }
-  return report::load_study(*connection, study, current_commit());
+  return report::load_study(*connection, study, current_commit(), RUNOUT_SIMULATION_CODE);
 }
 
 report::ClaimSet claims_of(const Source& s) {

@@ -28,7 +28,7 @@
 #ifndef RUNOUT_VERSION
 #define RUNOUT_VERSION "unknown"
 #endif
-#include "runout_git_version.hpp"  // RUNOUT_GIT_COMMIT, RUNOUT_GIT_DIRTY (generated at build time)
+#include "runout_git_version.hpp"  // RUNOUT_GIT_COMMIT, _DIRTY, RUNOUT_SIMULATION_CODE (generated at build time)
 #ifndef RUNOUT_CXX_FLAGS
 #define RUNOUT_CXX_FLAGS ""
 #endif
@@ -84,11 +84,8 @@ runout::CaseSpec load_case(const std::string& path, nlohmann::json& resolved) {
   return spec;
 }
 
-/// The code version a prepared column is keyed by: the commit, marked when the tree was dirty (a dirty
-/// build's cache entries are not tied to its exact sources: clear the cache after editing).
-std::string code_version_for_keys() {
-  return std::string(RUNOUT_GIT_COMMIT) + (RUNOUT_GIT_DIRTY ? "+dirty" : "");
-}
+/// The code version prepared columns and checkpoints are keyed by (runout::code_key).
+std::string code_version_for_keys() { return runout::code_key(RUNOUT_SIMULATION_CODE); }
 
 int simulate(const std::string& case_path, const std::string& out_dir, const std::string& column_dir,
              bool dump, bool quiet, bool resume) {
@@ -140,6 +137,7 @@ int simulate(const std::string& case_path, const std::string& out_dir, const std
   nlohmann::json provenance = {{"runout_version", RUNOUT_VERSION},
                                {"git_commit", RUNOUT_GIT_COMMIT},
                                {"git_dirty", RUNOUT_GIT_DIRTY},
+                               {"simulation_code", RUNOUT_SIMULATION_CODE},
                                {"compiler", std::string("g++ ") + __VERSION__},
                                {"cxx_flags", RUNOUT_CXX_FLAGS},
                                {"host", hostname()},

@@ -80,7 +80,7 @@ std::vector<PlanEntry> plan_study(const Study& study, const fs::path& db_path, c
   for (const auto& spec : study.runs) {
     PlanEntry e;
     e.run = &spec;
-    db::ClaimPolicy policy{code.commit, rerun_stale, true};
+    db::ClaimPolicy policy{code.commit, rerun_stale, true, code.simulation_code};
     const auto missing = probe.missing(spec.resolved_case);
     policy.available = !missing.has_value();
     auto it = rows.find(spec.id);
@@ -273,7 +273,8 @@ class Runner {
       if (spec_it == by_id_.end()) continue;
       const PlannedRun& spec = *spec_it->second;
       const auto missing = probe_.missing(spec.resolved_case);
-      const db::ClaimPolicy policy{opt_.code.commit, opt_.rerun_stale, !missing.has_value()};
+      const db::ClaimPolicy policy{opt_.code.commit, opt_.rerun_stale, !missing.has_value(),
+                                   opt_.code.simulation_code};
       const db::Decision d = db::decide(row, policy, store_.now(), store_.host());
       if (d.action == db::Action::wait) {
         waiting = true;
@@ -313,8 +314,8 @@ class Runner {
     // The child's OpenMP threads: OMP_NUM_THREADS as the runner passes it on (1 when unset, see below).
     const char* omp = std::getenv("OMP_NUM_THREADS");
     const int threads = omp && std::atoi(omp) > 0 ? std::atoi(omp) : 1;
-    const CheckpointIdentity id{spec.id, opt_.code.commit + (opt_.code.dirty ? "+dirty" : ""),
-                                study_.settings.mpi_ranks, threads};
+    const CheckpointIdentity id{spec.id, code_key(opt_.code.simulation_code), study_.settings.mpi_ranks,
+                                threads};
     if (!checkpoint_mismatch(*ckpt, id).empty()) return std::nullopt;
     return ckpt;
   }

@@ -150,8 +150,8 @@ nlohmann::json preparation_inputs(const nlohmann::json& resolved_case) {
   return inputs;
 }
 
-std::string preparation_key(const nlohmann::json& resolved_case, const std::string& code_commit) {
-  nlohmann::json keyed = {{"preparation", preparation_inputs(resolved_case)}, {"code_commit", code_commit}};
+std::string preparation_key(const nlohmann::json& resolved_case, const std::string& code_version) {
+  nlohmann::json keyed = {{"preparation", preparation_inputs(resolved_case)}, {"code_version", code_version}};
   return sha256_hex(canonical_json(keyed));
 }
 

@@ -37,8 +37,13 @@ std::string run_id(const nlohmann::json& resolved_case);
 /// of one volume and seed).
 nlohmann::json preparation_inputs(const nlohmann::json& resolved_case);
 
-/// Cache key of a prepared column: SHA-256 of the canonical preparation inputs plus the code commit (a column
-/// built by other code is not reused).
-std::string preparation_key(const nlohmann::json& resolved_case, const std::string& code_commit);
+/// The code version prepared columns and checkpoints are keyed by, from the simulation-code fingerprint
+/// (RUNOUT_SIMULATION_CODE, cmake/git_version.cmake): a commit that leaves the simulation's sources alone
+/// keeps them valid; an edited tree gets keys of its own contents.
+inline std::string code_key(const std::string& simulation_code) { return "sim:" + simulation_code; }
+
+/// Cache key of a prepared column: SHA-256 of the canonical preparation inputs plus the code version (the
+/// simulation-code fingerprint: a column built by other simulation code is not reused).
+std::string preparation_key(const nlohmann::json& resolved_case, const std::string& code_version);
 
 }  // namespace runout

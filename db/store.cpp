@@ -59,10 +59,6 @@ std::pair<std::string, long> owner_of(const std::string& runner_id) {
   return {runner_id.substr(0, middle), pid};
 }
 
-bool is_stale(const RunRow& run, const std::string& current_commit) {
-  return run.status == "done" && !current_commit.empty() && run.code_commit.value_or("") != current_commit;
-}
-
 std::string seconds_text(double s) { return std::to_string(static_cast<long long>(std::llround(s))) + " s"; }
 
 }  // namespace
@@ -74,16 +70,33 @@ bool claim_is_dead(const RunRow& run, double now, const std::string& host) {
   return pid > 0 && owner_host == host && ::kill(static_cast<pid_t>(pid), 0) == -1 && errno == ESRCH;
 }
 
+std::optional<std::string> simulation_code_of(const RunRow& run) {
+  if (!run.provenance_json) return std::nullopt;
+  const nlohmann::json provenance = nlohmann::json::parse(*run.provenance_json, nullptr, false);
+  if (!provenance.is_object()) return std::nullopt;
+  const auto it = provenance.find("simulation_code");
+  if (it == provenance.end() || !it->is_string() || it->get<std::string>().empty()) return std::nullopt;
+  return it->get<std::string>();
+}
+
+bool is_stale(const RunRow& run, const std::string& current_commit,
+              const std::string& current_simulation_code) {
+  if (run.status != "done") return false;
+  if (!current_simulation_code.empty())
+    if (const auto made_by = simulation_code_of(run)) return *made_by != current_simulation_code;
+  return !current_commit.empty() && run.code_commit.value_or("") != current_commit;
+}
+
 std::string effective_status(const RunRow& run, const std::string& current_commit, double now,
-                             const std::string& host) {
+                             const std::string& host, const std::string& current_simulation_code) {
   if (run.status == "running" && claim_is_dead(run, now, host)) return "interrupted";
-  if (is_stale(run, current_commit)) return "stale";
+  if (is_stale(run, current_commit, current_simulation_code)) return "stale";
   return run.status;
 }
 
 Decision decide(const RunRow& run, const ClaimPolicy& policy, double now, const std::string& host) {
   Decision d;
-  d.status = effective_status(run, policy.current_commit, now, host);
+  d.status = effective_status(run, policy.current_commit, now, host, policy.current_simulation_code);
   const auto run_it = [&](const char* reason) {
     if (policy.available) {
       d.action = Action::run;
@@ -112,8 +125,13 @@ Decision decide(const RunRow& run, const ClaimPolicy& policy, double now, const 
   if (d.status == "stale") {
     if (policy.rerun_stale) return run_it("stale-rerun");
     d.action = Action::skip;
-    d.reason = "stale (done by commit " + run.code_commit.value_or("unknown") + ", this code is " +
-               policy.current_commit + "), kept: --rerun-stale reruns it";
+    const auto made_by = simulation_code_of(run);
+    d.reason = made_by && !policy.current_simulation_code.empty()
+                   ? "stale (done by simulation code " + *made_by + " at commit " +
+                         run.code_commit.value_or("unknown") + ", this build's is " +
+                         policy.current_simulation_code + "), kept: --rerun-stale reruns it"
+                   : "stale (done by commit " + run.code_commit.value_or("unknown") + ", this code is " +
+                         policy.current_commit + "), kept: --rerun-stale reruns it";
     return d;
   }
   d.action = Action::skip;

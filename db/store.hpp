@@ -83,15 +83,26 @@ struct Membership {
 
 /// What the caller (a runner) brings to a claim decision.
 struct ClaimPolicy {
-  std::string current_commit;  // the code that would run it: a done run by another commit is stale
+  std::string current_commit;  // the code that would run it (see is_stale)
   bool rerun_stale = false;    // --rerun-stale
   bool available = true;       // this build can run the case (false: it needs a capability the build lacks)
+  std::string current_simulation_code;  // this build's simulation-code fingerprint ("" = unknown)
 };
+
+/// The simulation-code fingerprint a done run was made by: its provenance's "simulation_code", if any (runs
+/// done before fingerprints existed have none).
+std::optional<std::string> simulation_code_of(const RunRow& run);
+
+/// A done run is stale when other simulation code made it: its fingerprint differs from this build's. A run
+/// without a fingerprint, or a build without one, is compared by commit (a done run by another commit is
+/// stale). An empty current commit and fingerprint mean "unknown": nothing is stale.
+bool is_stale(const RunRow& run, const std::string& current_commit,
+              const std::string& current_simulation_code);
 
 /// What the database holds for a run, as shown to people: the stored status refined by time and code.
 /// done | stale | failed | running | interrupted | pending | not_available.
 std::string effective_status(const RunRow& run, const std::string& current_commit, double now,
-                             const std::string& host);
+                             const std::string& host, const std::string& current_simulation_code = "");
 
 /// Whether a 'running' row's owner is gone: the lease expired, or the owner is a process on this host that
 /// no longer exists (kill(pid, 0) fails with ESRCH). A pid reused by another process only delays the
@@ -114,6 +125,7 @@ struct CodeVersion {
   std::string commit;
   bool dirty = false;
   std::string runout_version;
+  std::string simulation_code;  // the simulation-code fingerprint (cmake/git_version.cmake)
 };
 
 /// What the runner measured about a finished child.

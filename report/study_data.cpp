@@ -90,11 +90,12 @@ std::vector<std::string> list_studies(const db::Connection& connection) {
 }
 
 StudyData load_study(const db::Connection& connection, const std::string& study,
-                     const std::string& current_commit) {
+                     const std::string& current_commit, const std::string& current_simulation_code) {
   db::require_current_schema(connection);
   StudyData data;
   data.name = study;
   data.current_commit = current_commit;
+  data.current_simulation_code = current_simulation_code;
   {
     auto q = connection.prepare("SELECT description FROM studies WHERE name = ?1");
     q.bind(1, study);
@@ -105,7 +106,7 @@ StudyData load_study(const db::Connection& connection, const std::string& study,
   {
     auto q = connection.prepare(
         "SELECT l.run_id, l.status, l.code_commit, l.volume_cm3, l.fluid, l.seed, l.aspect_ratio, "
-        "l.grain_scale, r.claimed_by, r.lease_expires "
+        "l.grain_scale, r.claimed_by, r.lease_expires, r.provenance_json "
         "FROM study_run_labels l JOIN runs r ON r.id = l.run_id WHERE l.study = ?1 ORDER BY l.position");
     q.bind(1, study);
     const double now = db::unix_now();
@@ -126,7 +127,9 @@ StudyData load_study(const db::Connection& connection, const std::string& study,
       r.seed = q.optional_int64(5);
       r.aspect_ratio = q.optional_double(6);
       r.grain_scale = q.optional_double(7);
-      r.stale = r.done() && !current_commit.empty() && r.code_commit.value_or("") != current_commit;
+      claim.code_commit = r.code_commit;
+      claim.provenance_json = q.optional_text(10);
+      r.stale = r.done() && db::is_stale(claim, current_commit, current_simulation_code);
       index[r.run_id] = data.runs.size();
       data.runs.push_back(std::move(r));
     }

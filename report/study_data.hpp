@@ -43,7 +43,8 @@ struct RunRecord {
 struct StudyData {
   std::string name;
   std::string description;
-  std::string current_commit;  // the code commit stale runs are compared to ("" = unknown: nothing stale)
+  std::string current_commit;           // this build's commit ("" = unknown)
+  std::string current_simulation_code;  // this build's simulation-code fingerprint (db::is_stale)
   std::vector<RunRecord> runs;
 
   /// Distinct volumes of the study's runs (any status), ascending.
@@ -68,7 +69,8 @@ std::optional<double> ke_mean_initiation(const std::vector<double>& t, const std
 /// Names of the studies in the database, sorted.
 std::vector<std::string> list_studies(const db::Connection& connection);
 /// The study's runs, metrics and derived metrics; throws std::invalid_argument for an unknown study.
+/// Stale runs are those db::is_stale calls stale against this build's commit and simulation-code fingerprint.
 StudyData load_study(const db::Connection& connection, const std::string& study,
-                     const std::string& current_commit);
+                     const std::string& current_commit, const std::string& current_simulation_code = "");
 
 }  // namespace runout::report

@@ -166,7 +166,7 @@ ReportTables build_tables(const StudyData& study) {
     for (std::size_t i = 0; i < stale_ids.size() && i < kListed; ++i) ids += (i ? ", " : "") + stale_ids[i];
     if (stale_ids.size() > kListed) ids += " and " + std::to_string(stale_ids.size() - kListed) + " more";
     t.notes.push_back("† " + std::to_string(stale_ids.size()) +
-                      " stale run(s) included (finished by another code commit than this build's " +
+                      " stale run(s) included (made by other simulation code than this build's, commit " +
                       (study.current_commit.empty() ? std::string("?") : study.current_commit.substr(0, 12)) +
                       "; `runout run --rerun-stale` reruns them): " + ids + ".");
   }

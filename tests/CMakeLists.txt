@@ -69,3 +69,11 @@ add_subdirectory(report)
 
 # Studies, the campaign runner and its reliability (tests/campaigns/).
 add_subdirectory(campaigns)
+
+# What the simulation-code fingerprint (cmake/git_version.cmake) covers: checkpoints, prepared columns and
+# staleness are keyed by it, so docs-only commits keep them and a source edit does not.
+add_test(NAME SimulationCode.FingerprintCoversTheSimulationSourcesAndBuildOnly
+         COMMAND ${CMAKE_COMMAND} -DSCRIPT=${PROJECT_SOURCE_DIR}/cmake/git_version.cmake
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/simulation_code_scratch
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/simulation_code_test.cmake)
+set_tests_properties(SimulationCode.FingerprintCoversTheSimulationSourcesAndBuildOnly PROPERTIES LABELS quick)

@@ -134,7 +134,7 @@ inline pid_t dead_pid() {
 }
 
 inline RunEnd run_end(const std::string& commit = "c0ffee", double wall_s = 12.5) {
-  return {{commit, false, "0.1.0"}, 0, wall_s};
+  return {{commit, false, "0.1.0", ""}, 0, wall_s};
 }
 
 }  // namespace runout::db::testing

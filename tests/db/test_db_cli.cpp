@@ -33,7 +33,7 @@ class DbCli : public ::testing::Test {
     store.register_study(study_record("paperlike"), runs);
     store.register_study(study_record("other"), {runs[0]});
     const std::string me = make_runner_id(unix_now());
-    const ClaimPolicy policy{commit, false, true};
+    const ClaimPolicy policy{commit, false, true, ""};
     const auto finish = [&](int i, const std::string& by_commit) {
       EXPECT_TRUE(store.try_claim(runs[i].id, me, 600, policy).claimed);
       write_run_files(dir / runs[i].id);
@@ -42,7 +42,7 @@ class DbCli : public ::testing::Test {
     finish(0, commit);    // done
     finish(1, "0ld0ld");  // stale
     EXPECT_TRUE(store.try_claim(runs[2].id, me, 600, policy).claimed);
-    EXPECT_TRUE(store.fail(runs[2].id, me, {{commit, false, "0.1.0"}, 1, 2.0},
+    EXPECT_TRUE(store.fail(runs[2].id, me, {{commit, false, "0.1.0", ""}, 1, 2.0},
                            "simulation failed: step 120: NaN velocity\nstderr tail line"));
     EXPECT_TRUE(store.try_claim(runs[3].id, me, 600, policy).claimed);  // running: this test process is alive
     const std::string dead = this_host() + ":" + std::to_string(dead_pid()) + ":0";

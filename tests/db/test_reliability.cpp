@@ -117,7 +117,7 @@ TEST(Concurrency, ForkedClaimersTakeEveryRunExactlyOnce) {
       try {
         Store store(dir / "r.db", OpenMode::create);  // every runner creates-or-opens: the migrator races too
         const std::string me = make_runner_id(unix_now()) + "-" + std::to_string(p);
-        ClaimPolicy policy{"c0ffee", false, true};
+        ClaimPolicy policy{"c0ffee", false, true, ""};
         for (const RunSpec& r : runs)
           if (store.try_claim(r.id, me, kLease, policy).claimed &&
               !store.complete(r.id, me, dir / "files", run_end()).ingested)
@@ -164,7 +164,7 @@ class Crash : public ::testing::Test {
   const fs::path path = dir / "r.db";
   std::vector<RunSpec> runs;
   const std::string runner = this_host() + ":" + std::to_string(::getpid()) + ":7";
-  ClaimPolicy policy{"c0ffee", false, true};
+  ClaimPolicy policy{"c0ffee", false, true, ""};
 };
 
 TEST_F(Crash, FullDiskIsACleanErrorAndTheDatabaseStaysSound) {

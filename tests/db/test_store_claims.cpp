@@ -96,7 +96,7 @@ TEST_F(Claims, PendingIsClaimedOnceAsNew) {
 
 TEST_F(Claims, FailedIsClaimableAsFailedRerun) {
   ASSERT_TRUE(store.try_claim(id(0), runner(1), kLease, policy).claimed);
-  ASSERT_TRUE(store.fail(id(0), runner(1), {{"c0ffee", false, "0.1.0"}, 1, 3.0}, "boom\nstderr tail"));
+  ASSERT_TRUE(store.fail(id(0), runner(1), {{"c0ffee", false, "0.1.0", ""}, 1, 3.0}, "boom\nstderr tail"));
   EXPECT_EQ(store.run(id(0))->status, "failed");
   EXPECT_EQ(store.run(id(0))->exit_status.value(), 1);
   const ClaimResult again = store.try_claim(id(0), runner(2), kLease, policy);
@@ -164,6 +164,44 @@ TEST_F(Claims, StaleIsKeptUnlessRerunStale) {
   EXPECT_TRUE(taken.claimed);
   EXPECT_EQ(taken.decision.reason, "stale-rerun");
   EXPECT_EQ(store.metrics(id(0)).size(), static_cast<std::size_t>(kSampleMetrics)) << "kept while rerunning";
+}
+
+// A run that records its simulation-code fingerprint is stale only when the simulation code changed: a
+// commit that touched docs or tests keeps it done (cmake/git_version.cmake says what the fingerprint covers).
+TEST_F(Claims, StalenessFollowsTheSimulationCodeWhenTheRunRecordsOne) {
+  finish(0, "0ld0ld");
+  store.connection().exec(
+      "UPDATE runs SET provenance_json = "
+      "'{\"git_commit\":\"0ld0ld\",\"simulation_code\":\"5afe\"}' WHERE id = '" +
+      id(0) + "'");
+  const RunRow fingerprinted = *store.run(id(0));
+  EXPECT_EQ(simulation_code_of(fingerprinted), std::optional<std::string>("5afe"));
+  EXPECT_FALSE(is_stale(fingerprinted, "c0ffee", "5afe")) << "another commit, the same simulation code";
+  EXPECT_TRUE(is_stale(fingerprinted, "c0ffee", "beef"));
+  EXPECT_TRUE(is_stale(fingerprinted, "c0ffee", "")) << "a build without a fingerprint compares commits";
+  EXPECT_FALSE(is_stale(fingerprinted, "0ld0ld", ""));
+
+  ClaimPolicy same = policy;
+  same.current_simulation_code = "5afe";
+  same.rerun_stale = true;
+  const ClaimResult kept = store.try_claim(id(0), runner(1), kLease, same);
+  EXPECT_FALSE(kept.claimed);
+  EXPECT_EQ(kept.decision.reason, "done");
+
+  ClaimPolicy changed = policy;
+  changed.current_simulation_code = "beef";
+  const ClaimResult stale = store.try_claim(id(0), runner(1), kLease, changed);
+  EXPECT_FALSE(stale.claimed);
+  EXPECT_EQ(stale.decision.status, "stale");
+  EXPECT_NE(stale.decision.reason.find("simulation code 5afe"), std::string::npos) << stale.decision.reason;
+
+  // A run from before fingerprints (its provenance has none) keeps the commit rule.
+  finish(1, "0ld0ld");
+  EXPECT_EQ(simulation_code_of(*store.run(id(1))), std::nullopt);
+  EXPECT_TRUE(is_stale(*store.run(id(1)), "c0ffee", "5afe"));
+  finish(2);
+  EXPECT_FALSE(is_stale(*store.run(id(2)), "c0ffee", "5afe"));
+  EXPECT_FALSE(is_stale(*store.run(id(2)), "", "")) << "unknown code: nothing is stale";
 }
 
 TEST_F(Claims, DoneByTheCurrentCodeIsSkippedEvenWithRerunStale) {

@@ -50,7 +50,7 @@ class Ingest : public ::testing::Test {
 
 TEST_F(Ingest, SampleRunGivesTheRightRows) {
   write_run_files(run_dir, 20, 1.25);
-  const CompleteResult r = store.complete(spec.id, runner, run_dir, {{"c0ffee", true, "0.1.0"}, 0, 12.5});
+  const CompleteResult r = store.complete(spec.id, runner, run_dir, {{"c0ffee", true, "0.1.0", ""}, 0, 12.5});
   ASSERT_TRUE(r.ingested) << r.error;
 
   const RunRow row = *store.run(spec.id);
