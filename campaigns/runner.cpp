@@ -336,13 +336,16 @@ class Runner {
       const std::string input_text = spec.resolved_case.dump(2) + "\n";
       resume = resumable_checkpoint(a.dir, spec, input_text);
       if (resume) {
-        // Outputs of an earlier attempt must not be ingested: all go but the checkpoint, the input and the
-        // fluid fields written before the checkpoint (the resumed run does not write those again).
+        // Outputs of an earlier attempt must not be ingested: all go but the checkpoint, the input, and the
+        // fluid fields and flow snapshots written before the checkpoint (the resumed run does not write those
+        // again; it rewrites, identically, any of a later time, one file per time).
         std::vector<fs::path> stale;
         for (const auto& e : fs::directory_iterator(a.dir)) {
           const std::string name = e.path().filename().string();
           const bool fields = name.rfind("fluid_t", 0) == 0 && e.path().extension() == ".vti";
-          if (name != kCheckpointDir && name != "input.json" && !fields) stale.push_back(e.path());
+          const bool snapshots = name == "snapshots" && e.is_directory();
+          if (name != kCheckpointDir && name != "input.json" && !fields && !snapshots)
+            stale.push_back(e.path());
         }
         for (const auto& p : stale) fs::remove_all(p, ec);
       } else {

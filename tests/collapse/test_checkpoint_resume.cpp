@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -117,6 +118,15 @@ json metrics_of(const fs::path& out) {
 
 json provenance_of(const fs::path& out) { return json::parse(std::ifstream(out / "provenance.json")); }
 
+/// The flow snapshots of a run (OUT/snapshots/*.csv): file name -> content.
+std::map<std::string, std::string> snapshots_of(const fs::path& out) {
+  std::map<std::string, std::string> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out / "snapshots", ec))
+    files[e.path().filename().string()] = read_file(e.path());
+  return files;
+}
+
 /// Uninterrupted run vs a run killed after its checkpoint at t >= kill_at and resumed: the same outputs
 /// (`extra_files` too).
 void expect_resume_is_bit_identical(const TempDir& dir, const std::string& name, const char* case_text,
@@ -162,6 +172,8 @@ void expect_resume_is_bit_identical(const TempDir& dir, const std::string& name,
   EXPECT_EQ(metrics_of(killed), metrics_of(whole));
   for (const std::string f : {"series.csv", "profiles.csv"})
     EXPECT_EQ(read_file(killed / f), read_file(whole / f)) << f << " differs";
+  EXPECT_FALSE(snapshots_of(whole).empty());
+  EXPECT_EQ(snapshots_of(killed), snapshots_of(whole)) << "the flow snapshots differ";
   for (const auto& f : extra_files) {
     ASSERT_TRUE(fs::exists(whole / f)) << f;
     EXPECT_EQ(read_file(killed / f), read_file(whole / f)) << f << " differs";
@@ -268,6 +280,11 @@ TEST(CheckpointResume, RunnerResumesAnInterruptedRunFromItsCheckpoint) {
   EXPECT_EQ(metrics_of(run_dir), metrics_of(whole));
   EXPECT_EQ(read_file(run_dir / "series.csv"), read_file(whole / "series.csv"));
   EXPECT_EQ(read_file(run_dir / "profiles.csv"), read_file(whole / "profiles.csv"));
+  // The snapshots written before the checkpoint (t = 0 at least) survive the runner's clean-up of the
+  // earlier attempt's outputs (they were removed before, and a resumed run does not write them again).
+  const auto resumed = snapshots_of(run_dir);
+  EXPECT_TRUE(resumed.count("grains_t000.000.csv")) << "the t = 0 snapshot, written before the checkpoint";
+  EXPECT_EQ(resumed, snapshots_of(whole)) << "the flow snapshots differ";
 }
 
 }  // namespace
