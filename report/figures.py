@@ -13,7 +13,8 @@
   fig7_profiles.png           deposit outline h(x) at several times, dry and submerged, for one volume and seed:
                               the smallest volume with both finished (Fig. 7)
   fig2_snapshots.png          flow snapshots of one submerged run (the smallest volume with a finished submerged run
-                              that has grain snapshots; seed 1, else the lowest seed), one panel per snapshot time:
+                              that has grain snapshots; the run with the most snapshot times, seed 1 among equals,
+                              else the lowest seed), one panel per snapshot time:
                               grains at their true radius coloured by speed over the block-averaged fluid speed |u|,
                               cropped to the grains' extent over all times plus 0.5 H_i (Fig. 2)
   fig8_front_vorticity.png    out-of-plane vorticity omega_z = d(uy)/dx - d(ux)/dy at 3 tau_c around the front, one
@@ -590,16 +591,18 @@ def finished_submerged(runs):
 
 
 def snapshot_run(con, runs):
-    """(volume, run_id) of Fig. 2: the smallest volume with a finished submerged run that has grain snapshots, seed
-    1 there when present, else the lowest seed; without any, the smallest volume's submerged run (which then draws
-    the placeholder). (None, None) without a finished submerged run."""
+    """(volume, run_id) of Fig. 2: the smallest volume with a finished submerged run that has grain snapshots; there
+    the run with the most snapshot times (a run resumed before 5cbe9bd lost those before its checkpoint), seed 1
+    among equals, else the lowest seed; without any, the smallest volume's submerged run (which then draws the
+    placeholder). (None, None) without a finished submerged run."""
     done = finished_submerged(runs)
     with_snapshots = [(r, v) for r, v in done if has_snapshot(con, "grain_snapshots", r)]
     for pool in (with_snapshots, done):
         if pool:
             volume = min(v["volume"] for _, v in pool)
             here = [(r, v) for r, v in pool if v["volume"] == volume]
-            return volume, min(here, key=lambda rv: seed_key(rv[1]["seed"]))[0]
+            return volume, min(here, key=lambda rv: (-len(snapshot_times(con, "grain_snapshots", rv[0])),
+                                                     seed_key(rv[1]["seed"])))[0]
     return None, None
 
 
