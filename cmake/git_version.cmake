@@ -28,7 +28,11 @@ foreach(entry IN LISTS SIMULATION_SOURCES)
   if(IS_DIRECTORY ${SRC}/${entry})
     file(GLOB_RECURSE found RELATIVE ${SRC} ${SRC}/${entry}/*)
     foreach(f IN LISTS found)
-      # Sources and build scripts only: a README or test data beside them does not change a result.
+      # Sources and build scripts only, and none of a tests/ folder (lbmcore/tests): a README, a test or test
+      # data beside them does not change a result.
+      if(f MATCHES "(^|/)tests/")
+        continue()
+      endif()
       if(f MATCHES "\\.(c|cc|cpp|cxx|h|hpp|hxx|inl|cmake)$" OR f MATCHES "(^|/)CMakeLists\\.txt$")
         list(APPEND files ${f})
       endif()

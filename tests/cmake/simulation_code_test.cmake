@@ -2,10 +2,11 @@
 # the simulation, a new such file, or the compiler and flags; it does not change with a README, a test or the
 # report. Run as `cmake -DSCRIPT=cmake/git_version.cmake -DWORK=<scratch dir> -P simulation_code_test.cmake`.
 file(REMOVE_RECURSE ${WORK})
-file(MAKE_DIRECTORY ${WORK}/src/lbmcore/src ${WORK}/src/collapse ${WORK}/src/apps ${WORK}/src/docs
+file(MAKE_DIRECTORY ${WORK}/src/lbmcore/src ${WORK}/src/lbmcore/tests ${WORK}/src/collapse ${WORK}/src/apps ${WORK}/src/docs
      ${WORK}/src/tests ${WORK}/src/report)
 file(WRITE ${WORK}/src/lbmcore/src/solver.cpp "int collide() { return 1; }\n")
 file(WRITE ${WORK}/src/lbmcore/README.md "the library\n")
+file(WRITE ${WORK}/src/lbmcore/tests/test_solver.cpp "void test_collide() {}\n")
 file(WRITE ${WORK}/src/collapse/run.hpp "#pragma once\n")
 file(WRITE ${WORK}/src/apps/runout.cpp "int main() {}\n")
 file(WRITE ${WORK}/src/apps/cmd_report.cpp "void report() {}\n")
@@ -49,8 +50,9 @@ file(APPEND ${WORK}/src/docs/NOTES.md "more notes\n")
 file(APPEND ${WORK}/src/tests/test_a.cpp "void u() {}\n")
 file(APPEND ${WORK}/src/report/tables.cpp "void more() {}\n")
 file(APPEND ${WORK}/src/apps/cmd_report.cpp "void more() {}\n")
+file(APPEND ${WORK}/src/lbmcore/tests/test_solver.cpp "void test_more() {}\n")
 fingerprint("gcc 12 -O3" docs)
-expect("docs, tests, report and another command edited" ${base} ${docs} TRUE)
+expect("docs, tests (lbmcore's own too), report and another command edited" ${base} ${docs} TRUE)
 
 fingerprint("gcc 12 -O2" flags)
 expect("other compiler flags" ${docs} ${flags} FALSE)
