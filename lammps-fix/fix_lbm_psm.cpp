@@ -166,7 +166,9 @@ void FixLbmPsm::fluid_step() {
     fail(msg.str());
   }
   if (s.step_count() % params_.check == 0) {
-    max_lattice_velocity_ = std::max(max_lattice_velocity_, s.max_velocity());
+    // lbmcore's own check scanned the lattice in this step (same interval): take its maximum.
+    const double umax = s.scanned_step() == s.step_count() ? s.scanned_max_velocity() : s.max_velocity();
+    max_lattice_velocity_ = std::max(max_lattice_velocity_, umax);
   }
   timers_.fluid_s += since(t0);
   ++timers_.fluid_steps;

@@ -995,7 +995,10 @@ void Solver::step() {
     cur_ = 1 - cur_;
   }
   ++step_;
-  if (cfg_.check_interval > 0 && step_ % cfg_.check_interval == 0) check_stability();
+  if (cfg_.check_interval > 0 && step_ % cfg_.check_interval == 0) {
+    scanned_max_velocity_ = check_stability();
+    scanned_step_ = step_;
+  }
 }
 
 void Solver::run(long steps) {
@@ -1011,20 +1014,38 @@ CellMoments Solver::moments(int i, int j) const {
   return cell_moments(f, -force_x(idx), -force_y(idx));
 }
 
-void Solver::check_stability() const {
+double Solver::check_stability() const {
+  // The scan runs every check_interval steps over every fluid cell, so it must cost no more than a
+  // moments evaluation per cell: a parallel max-reduction, and only if a cell fails, a serial rescan
+  // in row-major order that names the first failing cell (the same cell whatever the thread count).
   const double limit = cfg_.max_lattice_velocity;
-  for (int j = 0; j < cfg_.ny; ++j) {
-    for (int i = 0; i < cfg_.nx; ++i) {
+  const int nx = cfg_.nx, ny = cfg_.ny;
+  double umax = 0.0;
+  int failed = 0;
+#pragma omp parallel for schedule(static) reduction(max : umax) reduction(| : failed)
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
       if (solid_[index(i, j)] >= 0) continue;
       const CellMoments m = moments(i, j);
       const double u = std::sqrt(m.ux * m.ux + m.uy * m.uy);
-      std::ostringstream msg;
+      if (!std::isfinite(m.rho) || !(m.rho > 0.0) || !std::isfinite(u) || u > limit) failed = 1;
+      umax = std::max(umax, u);
+    }
+  }
+  if (!failed) return umax;
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      if (solid_[index(i, j)] >= 0) continue;
+      const CellMoments m = moments(i, j);
+      const double u = std::sqrt(m.ux * m.ux + m.uy * m.uy);
       if (!std::isfinite(m.rho) || !(m.rho > 0.0)) {
+        std::ostringstream msg;
         msg << "lbmcore: instability at step " << step_ << ", cell (" << i << ", " << j
             << "): density = " << m.rho;
         throw InstabilityError(msg.str(), step_, i, j, m.rho);
       }
       if (!std::isfinite(u) || u > limit) {
+        std::ostringstream msg;
         msg << "lbmcore: instability at step " << step_ << ", cell (" << i << ", " << j
             << "): lattice velocity |u| = " << u << " exceeds the limit " << limit
             << " (max_lattice_velocity)";
@@ -1032,6 +1053,7 @@ void Solver::check_stability() const {
       }
     }
   }
+  return umax;  // not reached: the reduction saw a failing cell, the rescan finds it
 }
 
 void Solver::fields(std::vector<double>& rho, std::vector<double>& ux, std::vector<double>& uy) const {
@@ -1082,7 +1104,9 @@ std::vector<double> Solver::vorticity(const std::vector<double>& ux, const std::
 
 double Solver::max_velocity() const {
   double umax = 0.0;
-  for (int j = 0; j < cfg_.ny; ++j) {
+  const int ny = cfg_.ny;
+#pragma omp parallel for schedule(static) reduction(max : umax)
+  for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < cfg_.nx; ++i) {
       if (solid_[index(i, j)] >= 0) continue;
       const CellMoments m = moments(i, j);

@@ -1,5 +1,8 @@
 // Solver configuration checks, boundaries, cell classification, instability detection (label quick).
 #include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
 
 #include "lbmcore/errors.hpp"
 #include "test_helpers.hpp"
@@ -97,6 +100,39 @@ TEST(Solver, InstabilityStopsTheRunWithStepCellAndValue) {
     EXPECT_EQ(e.j(), 3);
     EXPECT_NE(std::string(e.what()).find("density = nan"), std::string::npos) << e.what();
   }
+}
+
+TEST(Solver, StabilityScanNamesTheFirstFailingCellAndReturnsTheLargestSpeed) {
+  // The scan is a parallel reduction; the cell it names must still be the first failing one in row-major
+  // order, whatever the thread count, and its maximum must be max_velocity()'s.
+  auto c = periodic_box(40, 30, lbm::Operator::kMrt, 0.8);
+  lbm::Solver s(c);
+  s.init_equilibrium([](int i, int j) { return lbm::CellMoments{1.0, 1e-3 * i, -2e-3 * j}; });
+  EXPECT_EQ(s.check_stability(), s.max_velocity());
+  EXPECT_NEAR(s.max_velocity(), std::hypot(1e-3 * 39, 2e-3 * 29), 1e-12);
+  s.set_population(0, 31, 25, std::nan(""));
+  s.set_population(0, 12, 7, std::nan(""));  // first in row-major order (j = 7 before j = 25)
+  s.set_population(0, 35, 7, std::nan(""));
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    try {
+      s.check_stability();
+      FAIL() << "expected InstabilityError with " << threads << " threads";
+    } catch (const lbm::InstabilityError& e) {
+      EXPECT_EQ(e.i(), 12) << threads << " threads";
+      EXPECT_EQ(e.j(), 7) << threads << " threads";
+    }
+  }
+  omp_set_num_threads(1);
+  // step() keeps the scan's result for its caller (the LAMMPS fix samples the lattice speed from it).
+  auto d = periodic_box(16, 16, lbm::Operator::kBgk, 0.8);
+  d.check_interval = 4;
+  lbm::Solver t(d);
+  t.init_equilibrium([](int i, int) { return lbm::CellMoments{1.0, 0.01 * std::sin(0.4 * i), 0.0}; });
+  EXPECT_EQ(t.scanned_step(), -1);
+  t.run(4);
+  EXPECT_EQ(t.scanned_step(), 4);
+  EXPECT_EQ(t.scanned_max_velocity(), t.max_velocity());
 }
 
 TEST(Solver, ZouHeVelocityInletImposesTheVelocity) {

@@ -88,8 +88,13 @@ class Solver {
   /// One fused stream-collide step; runs the stability check every config.check_interval steps.
   void step();
   void run(long steps);
-  /// Throws InstabilityError (step, cell, value) on a non-finite density or |u| > max_lattice_velocity.
-  void check_stability() const;
+  /// Throws InstabilityError (step, cell, value) on a non-finite density or |u| > max_lattice_velocity;
+  /// returns the largest lattice speed of the fluid cells (max_velocity(), from the same scan).
+  double check_stability() const;
+  /// The step count after which step() last ran its stability scan (-1: never), and the largest lattice
+  /// speed that scan found: a caller sampling the speed at those steps need not scan again.
+  long scanned_step() const { return scanned_step_; }
+  double scanned_max_velocity() const { return scanned_max_velocity_; }
 
   // --- Observables (lattice units) ------------------------------------------------------------------------
   /// Density and velocity (with half the force, Guo et al. 2002) of a fluid cell, from the stored
@@ -223,7 +228,9 @@ class Solver {
   std::array<PopulationVectorF, 2> g_;  // single-precision storage, shifted by the weights
   int cur_ = 0;
   long step_ = 0;
-  std::vector<std::int32_t> solid_;  // -1 fluid, else obstacle id
+  long scanned_step_ = -1;             // the last stability scan of step() (scanned_step())
+  double scanned_max_velocity_ = 0.0;  // the largest lattice speed it found
+  std::vector<std::int32_t> solid_;    // -1 fluid, else obstacle id
   std::vector<double> cell_fx_, cell_fy_;
   bool dirty_ = true;
   std::vector<Run> runs_;
