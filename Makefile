@@ -9,7 +9,7 @@ STUDY ?= campaigns/quick.json
 STUDY_NAME ?= quick
 CTEST_ARGS ?=
 
-.PHONY: run test test-quick deps configure build clean
+.PHONY: run test test-quick deps configure build build-runout clean
 
 deps:
 	@scripts/install-deps.sh
@@ -20,9 +20,13 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
+# `make run` needs the runout executable only: 59 of a full build's 122 compile units are tests (issue 18).
+build-runout: configure
+	cmake --build $(BUILD) -j $(JOBS) --target runout
+
 # The runner resumes: a second `make run` skips what is done. A CONTRADICTED verdict of `runout check` (exit 3) is
 # a scientific result, not a build failure; errors (1, 2) still stop make.
-run: build
+run: build-runout
 	@mkdir -p $(RESULTS)
 	$(BUILD)/runout run $(STUDY) --db $(RESULTS)/$(STUDY_NAME).db --jobs $(JOBS)
 	$(BUILD)/runout report --db $(RESULTS)/$(STUDY_NAME).db --study $(STUDY_NAME) --format md --out $(RESULTS)/$(STUDY_NAME)-report
