@@ -62,7 +62,7 @@ int bench_dem(const std::string& case_path, double tau_c, bool as_json) {
   PreparedColumn column = prepare_column(spec, MPI_COMM_WORLD, "");
   const CaseGeometry geo = case_geometry(spec);
   const DemParameters dem = derive_dem(spec);
-  column.lmp->command(std::string("unfix ") + kGateFix);
+  if (has_gate(spec)) column.lmp->command(std::string("unfix ") + kGateFix);
   column.next_run_needs_setup = true;
   const long long steps = std::llround(tau_c * geo.tau_c / dem.dt);
   const long long natoms = static_cast<long long>(column.lmp->gather().size());
@@ -201,7 +201,7 @@ int bench_coupled(const std::string& case_path, double tau_c, const std::string&
   ref.steps = std::max(5L, std::min(50L, static_cast<long>(2e8 / (double(plan.nx) * plan.ny))));
   timing.mlups_before = lbm::benchmark_lbm(ref).mlups;
 
-  column.lmp->command(std::string("unfix ") + kGateFix);
+  if (has_gate(spec)) column.lmp->command(std::string("unfix ") + kGateFix);
   column.next_run_needs_setup = true;
   const long long fluid_steps = std::max(1LL, std::llround(tau_c * geo.tau_c / plan.dt_fluid));
   timing.n_discs = static_cast<long long>(column.lmp->gather().size());

@@ -141,9 +141,11 @@ std::string run_id(const nlohmann::json& resolved_case) { return sha256_hex(cano
 
 nlohmann::json preparation_inputs(const nlohmann::json& resolved_case) {
   // What prepare_column reads (collapse/column.cpp): the column's geometry and seed, the grain sample,
-  // the contact laws of grains and walls, the DEM step, the deposition protocol and the domain box.
+  // the contact laws of grains and walls, the DEM step, the deposition protocol, the domain box and, for a
+  // column from a file, the file (its hash: another file is another column; absent otherwise, so the keys
+  // of deposited columns are those they always had).
   static constexpr const char* kKeys[] = {"volume_cm3", "aspect_ratio", "seed",       "grains", "contact",
-                                          "walls",      "dem",          "deposition", "domain"};
+                                          "walls",      "dem",          "deposition", "domain", "column"};
   nlohmann::json inputs = nlohmann::json::object();
   for (const char* key : kKeys)
     if (resolved_case.contains(key)) inputs[key] = resolved_case.at(key);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "case/column_file.hpp"
 #include "case/contact_law.hpp"
 #include "case/grain_sizes.hpp"
 #include "common/errors.hpp"
@@ -16,12 +17,23 @@ namespace runout {
 namespace {
 
 using nlohmann::json;
+constexpr double kPi = 3.14159265358979323846;
 
 // The case's parameter table, one function per group. Sources (docs/SOURCES.md says what each fact is and
 // where it stands): [paper] Wang, Hosseini & Kumar, "Effect of initial volume on the run-out behavior of
 // submerged granular columns", section "Simulation setup"; [authors' code] their public LBM-DEM code
 // (cb-geo/2d-lbm-dem, src/main.c); [authors' data] their public post-processing data; [ours] a choice of this
 // project, justified in the meaning column and docs/CASE.md.
+
+// The authors' contact law (contact.model "paper_code"; cb-geo/2d-lbm-dem, src/main.c: kg, nug, kt, dt, km,
+// num, ktm, mumb). Their forces act on per-metre masses rho pi r^2, as ours: the numbers carry over unchanged
+// (case/dem_setup.cpp says how each lands in LAMMPS's words).
+constexpr double kAuthorsNormalDamping = 64.0;           // nug [N s/m^2]
+constexpr double kAuthorsTangentialDamping = 1.11;       // kt dt = 1e6 N/m^2 x 1.11e-6 s (dt_LBM / 12)
+constexpr double kAuthorsWallKn = 3.0e6;                 // km [N/m^2]
+constexpr double kAuthorsWallNormalDamping = 87.0;       // num [N s/m^2]
+constexpr double kAuthorsWallTangentialDamping = 2.0e6;  // ktm (force_WallB: ft = ktm vt, no dt)
+constexpr double kAuthorsWallFriction = 0.466;           // mumb = mum
 
 /// The five fields a researcher writes: no defaults.
 void add_required(std::vector<Param>& t) {
@@ -116,6 +128,35 @@ void add_contact(std::vector<Param>& t) {
         {"[ours] LAMMPS gran/hooke default gamma_t = gamma_n / 2", "tangential / normal damping coefficient"},
         {"[authors' code] 0.01", "rolling resistance coefficient (0 disables it)"},
         {"[ours] equal to kt", "rolling spring stiffness of LAMMPS's SDS rolling model"}}});
+  t.push_back(
+      param("contact.model", ParamKind::choice, "tsuji")
+          .one_of({"tsuji", "paper_code"})
+          .doc("", "[ours] tsuji; [authors' code] paper_code",
+               "contact law of grains and walls. \"tsuji\": the restitution, kt, tangential damping "
+               "ratio and rolling rows above (the default, left out of the resolved case and the run "
+               "id). \"paper_code\": the authors' law as coded: Fn = kn dn - eta_n vn clipped at >= 0 "
+               "(constant damping: the restitution depends on the pair's size), a purely viscous "
+               "tangential force eta_t vt capped at mu Fn, no spring, no history, no rolling "
+               "resistance; walls.kn_N_m 3e6 and walls.friction_deg atan(0.466) unless given; the "
+               "tsuji-only rows are then refused and left out (docs/CASE.md, \"Contact laws\")"));
+  t.push_back(param("contact.normal_damping_N_s_m2", ParamKind::number, kAuthorsNormalDamping)
+                  .bounds(0, kUnbounded, true)
+                  .doc("N s/m^2", "[authors' code] nug = 64",
+                       "paper_code only: constant normal damping coefficient eta_n of grain pairs, per metre "
+                       "of depth (restitution ~0.18 for two 0.5 mm discs, 0.37 for two 1 mm discs, the "
+                       "clipping included)"));
+  t.push_back(param("contact.tangential_damping_N_s_m2", ParamKind::number, kAuthorsTangentialDamping)
+                  .bounds(0, kUnbounded)
+                  .doc("N s/m^2", "[authors' code] kt x dt_DEM = 1e6 x 1.11e-6",
+                       "paper_code only: viscous tangential coefficient eta_t of grain pairs (Ft = eta_t vt, "
+                       "capped at mu Fn)"));
+  t.push_back(
+      param("contact.rotation", ParamKind::choice, "contact")
+          .one_of({"contact", "suppressed"})
+          .doc("", "[ours] contact; [authors' code] contact torques ~0",
+               "\"contact\": grains spin under LAMMPS's contact torques r x Ft (the default, left out "
+               "of the resolved case and the run id); \"suppressed\": grains do not rotate (fix nve "
+               "instead of nve/sphere), closer to the authors' tiny one-signed torque"));
 }
 
 void add_walls(std::vector<Param>& t) {
@@ -128,6 +169,17 @@ void add_walls(std::vector<Param>& t) {
         {"[ours] as contact", "tangential / normal damping of wall contacts"},
         {"[authors' code] 0.01", "rolling resistance of wall contacts"},
         {"[ours] equal to kt", "rolling spring stiffness of wall contacts"}}});
+  t.push_back(param("walls.normal_damping_N_s_m2", ParamKind::number, kAuthorsWallNormalDamping)
+                  .bounds(0, kUnbounded, true)
+                  .doc("N s/m^2", "[authors' code] num = 87",
+                       "paper_code only: constant normal damping of wall contacts (base, left wall, end wall "
+                       "and gate)"));
+  t.push_back(
+      param("walls.tangential_damping_N_s_m2", ParamKind::number, kAuthorsWallTangentialDamping)
+          .bounds(0, kUnbounded)
+          .doc("N s/m^2", "[authors' code] ktm = 2e6 (no dt)",
+               "paper_code only: viscous tangential coefficient of wall contacts: so large that a grain "
+               "sliding faster than mu Fn / eta_t (~1e-7 m/s) is at its Coulomb limit, as on their base"));
 }
 
 /// The DEM integration.
@@ -176,6 +228,30 @@ void add_deposition(std::vector<Param>& t) {
   t.push_back(param("deposition.relax_max_tau_c", ParamKind::number, 3.0)
                   .bounds(0, 1000, true)
                   .doc("tau_c", "[ours]", "upper bound on the relaxation time"));
+}
+
+/// A column from a file instead of the deposition (case/column_file.hpp).
+void add_column(std::vector<Param>& t) {
+  t.push_back(param("column.from_file", ParamKind::text, "")
+                  .doc("path", "[ours]; [authors' data] their t = 0 column",
+                       "grain list to start from instead of the deposition: a CSV with a header x,y,r (m), "
+                       "the authors' grain state (28 columns, SI) or their sample file (comment, count, "
+                       "\"r x y;\" in mm). No deposition, compaction, relaxation, coupled rest or gate: the "
+                       "collapse starts from the file, grains at rest. L_i and H_i: the grains' bounding box "
+                       "from the walls, max(x + r) and max(y + r). \"\" (default): deposition, and no column "
+                       "group in the resolved case (docs/CASE.md, \"A column from a file\")"));
+  t.push_back(
+      param("column.sha256", ParamKind::text)
+          .derive()
+          .doc("", "[ours]",
+               "SHA-256 of the file's bytes, filled in: part of the run id and of the prepared "
+               "column's key (a changed file is another run); when given, the file must still have it"));
+  t.push_back(param("column.length_m", ParamKind::number)
+                  .derive()
+                  .doc("m", "[ours]", "the file's L_i, max(x + r), filled in (given: must agree)"));
+  t.push_back(param("column.height_m", ParamKind::number)
+                  .derive()
+                  .doc("m", "[ours]", "the file's H_i, max(y + r), filled in (given: must agree)"));
 }
 
 /// The dry simulation box.
@@ -246,6 +322,13 @@ void add_water(std::vector<Param>& t) {
                   .doc("", "[ours] lbmcore: double, or single storage of f - w (docs/VALIDATION.md)",
                        "population storage of the lattice, arithmetic in double either way (\"f64\", the "
                        "default, is left out of the resolved case and the run id)"));
+  t.push_back(
+      param("water.buoyancy", ParamKind::boolean, true)
+          .doc("", "[ours] true; [authors' code] false in their published runs (mw never set)",
+               "true: every grain feels its buoyant weight (the fix adds rho_w pi r^2 g upward); false: "
+               "the full weight, as the authors' submerged runs did (their fluid has no gravity "
+               "either); then the buoyant share of E_0 is 1 and umax scales with sqrt(g H_i). true, "
+               "the default, is left out of the resolved case and the run id"));
   t.push_back(param("water.tank", ParamKind::choice, "sized")
                   .one_of({"sized", "paper"})
                   .doc("", "[paper] 0.78 m x 0.23 m; [ours] sized",
@@ -264,7 +347,8 @@ void add_water(std::vector<Param>& t) {
                   .bounds(0, 1000)
                   .doc("tau_c", "[ours]",
                        "coupled rest before the gate opens: column and water settle together under the "
-                       "buoyant weight"));
+                       "grains' weight in water (buoyant, or full with buoyancy false); 0 for a column from "
+                       "a file (no gate)"));
   t.push_back(
       param("water.substeps", ParamKind::integer, 0)
           .bounds(0, 100000)
@@ -354,27 +438,123 @@ const ParamTable& case_table() {
   static const ParamTable table = [] {
     std::vector<Param> t;
     for (const auto add : {add_required, add_grains, add_contact, add_walls, add_dem, add_deposition,
-                           add_domain, add_water, add_output, add_stop, add_measure})
+                           add_column, add_domain, add_water, add_output, add_stop, add_measure})
       add(t);
     return ParamTable("case", "unknown key (see `runout case-doc` for the parameters)", std::move(t));
   }();
   return table;
 }
 
-ContactParams contact_from(const json& g) {
+/// The table's default of a number row (a parameter the resolved case may leave out).
+double default_number(const std::string& path);
+
+/// One contact group ("contact" or "walls") of a resolved case; the rows of the other law are absent there
+/// and read as their defaults (unused).
+ContactParams contact_from(const json& r, const std::string& group, ContactModel model) {
+  const json& g = r.at(group);
+  auto number = [&](const char* key) { return g.value(key, default_number(group + "." + key)); };
   ContactParams c{};
   c.kn = g.at("kn_N_m").get<double>();
-  c.kt = g.at("kt_N_m").get<double>();
+  c.kt = number("kt_N_m");
   c.friction_deg = g.at("friction_deg").get<double>();
-  c.restitution = g.at("restitution").get<double>();
-  c.tangential_damping_ratio = g.at("tangential_damping_ratio").get<double>();
-  c.rolling_friction = g.at("rolling_friction").get<double>();
-  c.rolling_stiffness = g.at("rolling_stiffness_N_m").get<double>();
+  c.restitution = number("restitution");
+  c.tangential_damping_ratio = number("tangential_damping_ratio");
+  c.rolling_friction = number("rolling_friction");
+  c.rolling_stiffness = number("rolling_stiffness_N_m");
+  c.model = model;
+  c.normal_damping = number("normal_damping_N_s_m2");
+  c.tangential_damping = number("tangential_damping_N_s_m2");
   return c;
 }
 
 /// The table's default of a number row (a parameter the resolved case may leave out).
 double default_number(const std::string& path) { return case_table().default_of(path).get<double>(); }
+
+/// The rows of one law only, in both contact groups.
+constexpr const char* kTsujiOnlyRows[] = {"kt_N_m", "restitution", "tangential_damping_ratio",
+                                          "rolling_friction", "rolling_stiffness_N_m"};
+constexpr const char* kPaperCodeOnlyRows[] = {"normal_damping_N_s_m2", "tangential_damping_N_s_m2"};
+
+/// contact.model: the rows of the other law are refused when given and left out of the resolved case, so
+/// that it lists what the run uses; "tsuji" itself and rotation "contact" (the defaults) are left out too,
+/// keeping every case written before these fields its run id. paper_code walls default to the authors'.
+void resolve_contact_model(const ResolvedInput& in, const json& input, json& resolved) {
+  const bool paper = resolved["contact"]["model"] == "paper_code";
+  const auto refuse_and_drop = [&](const char* const* begin, const char* const* end, const char* law) {
+    for (const char* group : {"contact", "walls"})
+      for (const char* const* key = begin; key != end; ++key) {
+        const std::string path = std::string(group) + "." + *key;
+        if (in.has(path))
+          throw InputError(path, find_path(input, path)->dump(),
+                           std::string("only with contact.model \"") + law + "\" (this case's law is \"" +
+                               resolved["contact"]["model"].get<std::string>() + "\")");
+        resolved[group].erase(*key);
+      }
+  };
+  if (paper) {
+    refuse_and_drop(std::begin(kTsujiOnlyRows), std::end(kTsujiOnlyRows), "tsuji");
+    if (!in.has("walls.kn_N_m")) resolved["walls"]["kn_N_m"] = kAuthorsWallKn;
+    if (!in.has("walls.friction_deg"))
+      resolved["walls"]["friction_deg"] = std::atan(kAuthorsWallFriction) * 180.0 / kPi;
+  } else {
+    refuse_and_drop(std::begin(kPaperCodeOnlyRows), std::end(kPaperCodeOnlyRows), "paper_code");
+    resolved["contact"].erase("model");
+  }
+  if (resolved["contact"]["rotation"] == "contact") resolved["contact"].erase("rotation");
+}
+
+/// column.from_file: the file read and checked now (bad files are input errors before anything runs), its
+/// hash and bounding box recorded; the grains' radii within the case's bounds (the DEM step and the lattice
+/// follow from them); the nominal column (volume_cm3, aspect_ratio: the study's labels) within 10% of the
+/// file's; no coupled rest (there is no gate to rest behind). Without a file the group is left out.
+void resolve_column(const ResolvedInput& in, const json& input, json& resolved) {
+  const std::string path = resolved["column"]["from_file"];
+  if (path.empty()) {
+    for (const char* key : {"sha256", "length_m", "height_m"})
+      if (in.has(std::string("column.") + key))
+        throw InputError(std::string("column.") + key, find_path(input, std::string("column.") + key)->dump(),
+                         "only with column.from_file");
+    resolved.erase("column");
+    return;
+  }
+  const ColumnFile file = read_column_file(path);
+  json& c = resolved["column"];
+  const auto must_agree = [&](const char* key, const json& value, const std::string& why) {
+    if (in.has(std::string("column.") + key) && c[key] != value)
+      throw InputError(std::string("column.") + key, c[key].dump(),
+                       why + " (the file gives " + value.dump() + ")");
+    c[key] = value;
+  };
+  must_agree("sha256", file.sha256, "the file " + path + " has changed since this case was resolved");
+  must_agree("length_m", file.length, "must be the file's max(x + r)");
+  must_agree("height_m", file.height, "must be the file's max(y + r)");
+  const double scale = resolved["grains"]["scale"];
+  const double r_lo = resolved["grains"]["r_min_m"].get<double>() * scale;
+  const double r_hi = resolved["grains"]["r_max_m"].get<double>() * scale;
+  for (std::size_t i = 0; i < file.discs.size(); ++i)
+    if (file.discs[i].r < r_lo * (1.0 - 1e-9) || file.discs[i].r > r_hi * (1.0 + 1e-9))
+      throw InputError(
+          "column.from_file",
+          path + " line " + std::to_string(file.lines[i]) + ": r = " + format_number(file.discs[i].r),
+          "a radius within grains.r_min_m..r_max_m x grains.scale = " + format_number(r_lo) + ".." +
+              format_number(r_hi) + " m (set them to bound the file's radii)");
+  const double volume = file.length * file.height * 1e6, aspect = file.height / file.length;
+  const double v_nominal = resolved["volume_cm3"], a_nominal = resolved["aspect_ratio"];
+  if (std::fabs(volume / v_nominal - 1.0) > 0.1)
+    throw InputError("volume_cm3", format_number(v_nominal),
+                     "must be within 10% of the file's column, L_i H_i = " + format_number(volume) + " cm^3");
+  if (std::fabs(aspect / a_nominal - 1.0) > 0.1)
+    throw InputError("aspect_ratio", format_number(a_nominal),
+                     "must be within 10% of the file's column, H_i / L_i = " + format_number(aspect));
+  if (resolved.contains("water")) {
+    if (in.has("water.rest_tau_c") && resolved["water"]["rest_tau_c"].get<double>() > 0.0)
+      throw InputError(
+          "water.rest_tau_c", resolved["water"]["rest_tau_c"].dump(),
+          "must be 0 with column.from_file (no gate to rest behind: the collapse starts from the "
+          "file)");
+    resolved["water"]["rest_tau_c"] = 0.0;
+  }
+}
 
 }  // namespace
 
@@ -410,6 +590,13 @@ nlohmann::json resolve_case_json(const nlohmann::json& input) {
       resolved["water"]["precision"] == case_table().default_of("water.precision"))
     resolved["water"].erase("precision");
 
+  // Off, buoyancy is recorded; on (the default) it is left out, as precision above.
+  if (resolved.contains("water") && resolved["water"]["buoyancy"] == true)
+    resolved["water"].erase("buoyancy");
+
+  resolve_contact_model(in, input, resolved);
+  resolve_column(in, input, resolved);
+
   // Derived defaults.
   if (resolved["fluid"] == "water" && !in.has("water.dx_m")) {
     // The authors' dx = 0.1 mm is r_min / 5; a reduced-grain model keeps the cells per radius.
@@ -417,7 +604,8 @@ nlohmann::json resolve_case_json(const nlohmann::json& input) {
         resolved["grains"]["r_min_m"].get<double>() * resolved["grains"]["scale"].get<double>() / 5.0;
   }
   if (!in.has("dem.dt_factor")) {
-    const double e = resolved["contact"]["restitution"];
+    // paper_code: the authors' rule on the undamped contact time (their dt_max has no damping in it).
+    const double e = resolved["contact"].value("restitution", 1.0);
     resolved["dem"]["dt_factor"] = authors_dt_factor(e);
   }
   return resolved;  // nlohmann::json objects keep keys sorted
@@ -440,9 +628,18 @@ CaseSpec case_from_resolved(const nlohmann::json& r) {
               g["beta_b"],
               g["density_kg_m3"],
               g["scale"]};
-  s.contact = contact_from(r["contact"]);
-  s.walls = contact_from(r["walls"]);
-  s.dem = {r["dem"]["dt_factor"], r["dem"]["skin_radii"], r["dem"]["gravity_m_s2"]};
+  const ContactModel model = r["contact"].value("model", std::string("tsuji")) == "paper_code"
+                                 ? ContactModel::paper_code
+                                 : ContactModel::tsuji;
+  s.contact = contact_from(r, "contact", model);
+  s.walls = contact_from(r, "walls", model);
+  s.dem = {r["dem"]["dt_factor"], r["dem"]["skin_radii"], r["dem"]["gravity_m_s2"],
+           r["contact"].value("rotation", std::string("contact")) == "contact"};
+  if (r.contains("column")) {
+    const json& c = r["column"];
+    s.column = {true, c["from_file"].get<std::string>(), c["sha256"].get<std::string>(), c["length_m"],
+                c["height_m"]};
+  }
   const json& d = r["deposition"];
   s.deposition = {d["overfill_diameters"],    d["compaction_damping_per_tau_c"],
                   d["compaction_time_tau_c"], d["relax_ke_threshold"],
@@ -475,7 +672,8 @@ CaseSpec case_from_resolved(const nlohmann::json& r) {
                static_cast<int>(w["check_interval"].get<std::int64_t>()),
                w["vti_times_tau_c"].get<std::vector<double>>(),
                w["failure_plane_deg"],
-               w.value("precision", case_table().default_of("water.precision").get<std::string>())};
+               w.value("precision", case_table().default_of("water.precision").get<std::string>()),
+               w.value("buoyancy", true)};
   }
   const json& m = r["measure"];
   s.measure = {m["front_min_contacts"].get<int>(), m["contact_gap_tolerance"], m["aoa_time_tau_c"],
@@ -487,11 +685,22 @@ nlohmann::json read_json_file(const std::string& path) { return read_json_input(
 
 std::string case_parameter_doc() { return case_table().markdown(); }
 
+double driving_gravity(const CaseSpec& spec) {
+  const bool buoyant = spec.fluid == Fluid::water && spec.water.buoyancy;
+  return spec.dem.gravity * (buoyant ? 1.0 - spec.water.density / spec.grains.density : 1.0);
+}
+
 CaseGeometry case_geometry(const CaseSpec& spec) {
   CaseGeometry g{};
-  g.area = spec.volume_cm3 * 1e-6 / 1.0;  // cm^3 per 1 m depth -> m^2
-  g.L_i = std::sqrt(g.area / spec.aspect_ratio);
-  g.H_i = spec.aspect_ratio * g.L_i;
+  if (spec.column.from_file) {  // the file's bounding box from the walls (column.from_file)
+    g.L_i = spec.column.length;
+    g.H_i = spec.column.height;
+    g.area = g.L_i * g.H_i;
+  } else {
+    g.area = spec.volume_cm3 * 1e-6 / 1.0;  // cm^3 per 1 m depth -> m^2
+    g.L_i = std::sqrt(g.area / spec.aspect_ratio);
+    g.H_i = spec.aspect_ratio * g.L_i;
+  }
   g.tau_c = std::sqrt(g.H_i / spec.dem.gravity);
   g.r_min = spec.grains.r_min * spec.grains.scale;
   g.r_max = spec.grains.r_max * spec.grains.scale;

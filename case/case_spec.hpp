@@ -14,6 +14,11 @@ namespace runout {
 enum class Fluid { none, water };
 enum class RadiusDistribution { beta, uniform };
 
+/// The contact law: "tsuji" (ours: the same restitution for every pair of sizes, a tangential spring with
+/// history, rolling resistance) or "paper_code" (the authors' law as their code computes it: constant normal
+/// damping, a purely viscous tangential force capped at mu fn, no rolling resistance; contact_law.hpp).
+enum class ContactModel { tsuji, paper_code };
+
 /// Contact law parameters of one kind of contact (grain-grain or grain-wall), per metre of depth.
 struct ContactParams {
   double kn;                        // normal spring stiffness [N/m]
@@ -23,6 +28,9 @@ struct ContactParams {
   double tangential_damping_ratio;  // tangential damping / normal damping
   double rolling_friction;          // rolling resistance coefficient (0 = no rolling resistance)
   double rolling_stiffness;         // rolling spring stiffness of the SDS model [N/m]
+  ContactModel model;               // the law; the five fields above are tsuji's, the two below paper_code's
+  double normal_damping;            // paper_code: constant normal damping coefficient eta_n [N s/m^2]
+  double tangential_damping;        // paper_code: tangential viscous coefficient eta_t [N s/m^2]
 };
 
 /// Fully resolved case (all defaults filled in). Built only by resolve_case(), so it is always valid.
@@ -49,6 +57,7 @@ struct CaseSpec {
     double dt_factor;   // dt = dt_factor * contact time of the smallest pair
     double skin_radii;  // neighbour skin in units of the largest radius
     double gravity;     // [m/s^2]
+    bool rotation;      // grains rotate under contact torques (fix nve/sphere); false: fix nve, no spin
   } dem;
 
   struct Deposition {
@@ -59,6 +68,15 @@ struct CaseSpec {
     double relax_hold_tau_c;              // ...for this long
     double relax_max_tau_c;               // and in any case after this long
   } deposition;
+
+  /// A column read from a grain list (column.from_file) instead of deposited: no deposition, compaction,
+  /// relaxation or gate; L_i and H_i from the grains' bounding box measured from the walls (x, y >= 0).
+  struct Column {
+    bool from_file = false;
+    std::string path;    // as given (relative paths: to the working directory of the runout command)
+    std::string sha256;  // of the file's bytes: part of the run id and of the prepared column's key
+    double length = 0.0, height = 0.0;  // bounding box from the walls: max(x + r), max(y + r) [m]
+  } column;
 
   struct Domain {
     double length_factor;  // right end wall at length_factor * L_i
@@ -88,6 +106,7 @@ struct CaseSpec {
     std::vector<double> vti_times_tau_c;
     double failure_plane_deg;
     std::string precision;  // population storage: "f64" or "f32"
+    bool buoyancy;          // the fix adds rho_w pi r^2 g per grain; false: full weight (the authors' runs)
   } water;
 
   struct Output {
@@ -128,6 +147,9 @@ nlohmann::json read_json_file(const std::string& path);
 
 /// Markdown table of every parameter: path, default, unit, limits, source, meaning.
 std::string case_parameter_doc();
+
+/// The gravity that drives the grains: g (1 - rho_w / rho_s) submerged with buoyancy, else g [m/s^2].
+double driving_gravity(const CaseSpec& spec);
 
 /// Quantities derived from a case, never typed by a user.
 struct CaseGeometry {

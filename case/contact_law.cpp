@@ -18,6 +18,14 @@ double zeta_from_restitution(double e) {
 
 double restitution_from_zeta(double zeta) { return std::exp(-kPi * zeta / std::sqrt(1.0 - zeta * zeta)); }
 
+double dashpot_zeta(double eta, double kn, double m_eff) { return eta / (2.0 * std::sqrt(kn * m_eff)); }
+
+double clipped_restitution_from_zeta(double zeta) {
+  const double root = std::sqrt(1.0 - zeta * zeta);
+  const double theta = kPi - std::atan2(2.0 * zeta * root, 1.0 - 2.0 * zeta * zeta);
+  return std::exp(-theta * zeta / root);
+}
+
 double tsuji_alpha(double e) {
   // Horner form of 1.2728 - 4.2783 e + 11.087 e^2 - 22.348 e^3 + 27.467 e^4 - 18.022 e^5 + 4.8218 e^6
   return 1.2728 + e * (-4.2783 + e * (11.087 + e * (-22.348 + e * (27.467 + e * (-18.022 + e * 4.8218)))));

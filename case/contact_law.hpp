@@ -27,6 +27,20 @@ double tsuji_alpha(double e_input);
 /// (alpha(0) = 1.2728, zeta = 0.636, e ~ 0.075).
 double tsuji_input_for_restitution(double e, const std::string& field);
 
+/// Damping ratio of a constant dashpot eta [N s/m^2] on a pair of effective mass m_eff [kg/m] with spring kn
+/// [N/m^2], all per metre of depth: zeta = eta / (2 sqrt(kn m_eff)). The authors' law ("paper_code") has one
+/// eta for every pair, so zeta, and the restitution, vary with the pair's size.
+double dashpot_zeta(double eta, double kn, double m_eff);
+
+/// Restitution of a linear spring-dashpot whose total normal force is clipped at >= 0 (the authors'
+/// fn = max(0, -kn dn - eta vn); LAMMPS's `limit_damping`), 0 <= zeta < 1. With delta(t) = (v0 / omega_d)
+/// exp(-zeta omega_0 t) sin(omega_d t), the force kn delta + eta delta' first vanishes at omega_d t = theta*,
+/// where cos(theta) + sin(theta) (1 - 2 zeta^2) / (2 zeta sqrt(1 - zeta^2)) = 0, i.e.
+/// theta* = pi - atan2(2 zeta sqrt(1 - zeta^2), 1 - 2 zeta^2); the discs then part at the speed they have,
+/// e = exp(-theta* zeta / sqrt(1 - zeta^2)) (sin theta* = 2 zeta sqrt(1 - zeta^2) and cos theta* = 2 zeta^2 -
+/// 1 make the prefactor 1). Always above the unclipped restitution_from_zeta(zeta) (theta* < pi).
+double clipped_restitution_from_zeta(double zeta);
+
 /// Contact time of a linear spring-dashpot: pi / (omega_0 sqrt(1 - zeta^2)), omega_0 = sqrt(kn / m_eff).
 double contact_time(double kn, double m_eff, double e);
 

@@ -29,7 +29,8 @@ LbmPsmParams fix_params_for(const CaseSpec& spec, const FluidPlan& plan) {
   f.smagorinsky = w.smagorinsky;
   f.hradius = w.hradius;
   f.umax = plan.umax;
-  f.buoyancy_g = spec.dem.gravity;
+  f.buoyancy_g =
+      w.buoyancy ? spec.dem.gravity : 0.0;  // water.buoyancy false: full weight, as the authors ran
   f.weighting = lbm_psm_weighting(w.weighting);
   f.check = w.check_interval;
   f.precision = lbm_psm_precision(w.precision);
@@ -48,7 +49,7 @@ FluidScales fluid_scales(const CaseSpec& spec, const CaseGeometry& geo) {
   FluidScales f;
   f.tank_length = w.paper_tank ? kPaperTankLength : w.length_factor * geo.L_i;
   f.tank_height = w.paper_tank ? kPaperTankHeight : w.depth_factor * geo.H_i;
-  f.reduced_gravity = spec.dem.gravity * (1.0 - w.density / spec.grains.density);
+  f.reduced_gravity = driving_gravity(spec);  // g with water.buoyancy false
   f.umax = w.umax_factor * std::sqrt(f.reduced_gravity * geo.H_i);
   f.tau = w.tau;
   if (w.target_lattice_velocity > 0.0) {

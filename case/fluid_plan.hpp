@@ -24,7 +24,7 @@ struct FluidPlan {
   double dt_dem = 0.0;    // DEM step: dt_fluid / substeps, <= the contact-based step
   int substeps = 0;
   double umax = 0.0;             // expected peak speed [m/s] (umax_factor sqrt(g' H_i))
-  double reduced_gravity = 0.0;  // g (1 - rho_w / rho_s)
+  double reduced_gravity = 0.0;  // g (1 - rho_w / rho_s); g with water.buoyancy false (driving_gravity)
   LbmPsmParams fix_params;       // the coupling fix's parameters, validated by make_lbm_psm_setup
   std::string fix_command;       // "fix fluid all lbm/psm " + to_args(fix_params)
 };
@@ -38,7 +38,7 @@ FluidPlan plan_fluid(const CaseSpec& spec, const CaseGeometry& geo, const DemPar
 /// cases too large to plan (their cell counts overflow an int).
 struct FluidScales {
   double tank_length = 0.0, tank_height = 0.0;  // [m]
-  double reduced_gravity = 0.0;                 // g (1 - rho_w / rho_s)
+  double reduced_gravity = 0.0;                 // g (1 - rho_w / rho_s), or g without buoyancy
   double umax = 0.0;                            // umax_factor sqrt(g' H_i) [m/s]
   double tau = 0.0;                             // water.tau, or from the target lattice velocity of umax
   double dt_fluid = 0.0;                        // (tau - 1/2) dx^2 / (3 nu) [s]

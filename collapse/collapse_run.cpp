@@ -83,7 +83,7 @@ void open_gate(const CaseSpec& spec, const CaseGeometry& geo, LammpsSession& lmp
     const FixLbmPsm::Timers t = fluid_fix(lmp).timers();
     st.timers0 = {t.mapping_s, t.fluid_s, t.exchange_s, t.fluid_steps};
   }
-  lmp.command(std::string("unfix ") + kGateFix);
+  if (has_gate(spec)) lmp.command(std::string("unfix ") + kGateFix);
   first = true;  // fixes changed: the next run needs LAMMPS's setup
   st.step0 = lmp.step();
 }
@@ -199,7 +199,8 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
     take_column(column, st);
   }
   if (options.provenance) record_provenance(*options.provenance, st, *session, resume);
-  const double buoyant_share = wet ? 1.0 - spec.water.density / spec.grains.density : 1.0;
+  // The grains' weight in water / their weight: 1 - rho_w / rho_s, or 1 dry and with water.buoyancy false.
+  const double buoyant_share = driving_gravity(spec) / spec.dem.gravity;
   if (!resume) open_gate(spec, geo, *session, rank, wet ? &plan : nullptr, dt, first, st);
 
   // Run to t_end or until settled.

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "case/column_file.hpp"
 #include "case/contact_law.hpp"
 #include "case/deposition.hpp"
 #include "case/grain_sizes.hpp"
@@ -69,7 +70,7 @@ Scene make_scene(const CaseSpec& spec, const CaseGeometry& geo, const DemParamet
   sc.L_box = spec.domain.length_factor * geo.L_i;
   const double y_top = spec.domain.height_factor * overfill_top(spec, geo);
   const double pad = 2.0 * geo.r_max;
-  sc.box = box_commands(-pad, sc.L_box + pad, -pad, y_top, dem.skin, dem.dt);
+  sc.box = box_commands(-pad, sc.L_box + pad, -pad, y_top, dem.skin, dem.dt, dem.rotation);
   // Grain speeds beyond 10x the free-fall speed from the top of the box are not physical: instability.
   const double g = spec.dem.gravity;
   sc.guard = "fix guard all runout/guard every 100 vmax " + num(10.0 * std::sqrt(2.0 * g * y_top));
@@ -79,14 +80,18 @@ Scene make_scene(const CaseSpec& spec, const CaseGeometry& geo, const DemParamet
 
 constexpr const char* kEndWallFix = "end";
 
+/// Base, left wall, end wall and, for a deposited column, the gate at L_i (a column from a file has none).
 std::vector<std::string> wall_commands(const CaseSpec& spec, const CaseGeometry& geo,
                                        const DemParameters& dem, const Scene& sc, double friction_deg) {
-  return {
+  std::vector<std::string> walls = {
       wall_fix_command(kBaseFix, spec.walls, dem.tsuji_walls, friction_deg, "yplane 0 NULL"),
       wall_fix_command(kLeftWallFix, spec.walls, dem.tsuji_walls, friction_deg, "xplane 0 NULL"),
       wall_fix_command(kEndWallFix, spec.walls, dem.tsuji_walls, friction_deg,
-                       "xplane NULL " + num(sc.L_box)),
-      wall_fix_command(kGateFix, spec.walls, dem.tsuji_walls, friction_deg, "xplane NULL " + num(geo.L_i))};
+                       "xplane NULL " + num(sc.L_box))};
+  if (has_gate(spec))
+    walls.push_back(
+        wall_fix_command(kGateFix, spec.walls, dem.tsuji_walls, friction_deg, "xplane NULL " + num(geo.L_i)));
+  return walls;
 }
 
 /// The end wall of a submerged run: grains and fluid share the tank's.
@@ -242,8 +247,44 @@ void run_steps(LammpsSession& lmp, long long steps, bool& needs_setup) {
   needs_setup = false;
 }
 
+/// A column from a file (column.from_file): its grains placed at rest, with the case's contact law and
+/// walls (no gate), saved as a prepared column is. Nothing is deposited, compacted or relaxed: the collapse
+/// starts from the file's state, as the authors' did from theirs.
+ColumnRecord file_column_files(const CaseSpec& spec, MPI_Comm comm, const std::string& log_dir,
+                               const std::string& dir) {
+  const auto t0 = Clock::now();
+  const CaseGeometry geo = case_geometry(spec);
+  const DemParameters dem = derive_dem(spec);
+  const Scene sc = make_scene(spec, geo, dem);
+  const ColumnFile file = read_column_file(spec.column.path);
+  if (file.sha256 != spec.column.sha256)
+    throw InputError("column.sha256", spec.column.sha256,
+                     "the file " + spec.column.path + " has changed since the case was resolved (now " +
+                         file.sha256 + ")");
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  ColumnRecord rec;
+  MPI_Comm_size(comm, &rec.mpi_ranks);
+  rec.deposited = file.discs.size();
+  rec.relaxation.converged = true;  // nothing to relax: the file's state is the initial state
+  LammpsSession lmp(comm, log_path(log_dir, run_layout::kRelaxationLog));
+  lmp.commands(sc.box);
+  lmp.create_discs(file.discs, spec.grains.density);
+  lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
+  lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
+  lmp.commands({sc.gravity, sc.guard, "thermo 1000000", "velocity all set 0 0 0"});
+  const std::filesystem::path d(dir);
+  lmp.command("write_restart " + lmp.quoted_path(d / kRestartFile));
+  rec.preparation_wall_s = seconds_since(t0);
+  rec.lammps_version = lmp.version();
+  if (rank == 0) write_file(d / kRecordFile, record_to_json(rec).dump(2) + "\n");
+  MPI_Barrier(comm);
+  return rec;
+}
+
 ColumnRecord prepare_column_files(const CaseSpec& spec, MPI_Comm comm, const std::string& log_dir,
                                   const std::string& dir) {
+  if (spec.column.from_file) return file_column_files(spec, comm, log_dir, dir);
   const auto t0 = Clock::now();
   const CaseGeometry geo = case_geometry(spec);
   const DemParameters dem = derive_dem(spec);
@@ -338,7 +379,7 @@ PreparedColumn load_column(const CaseSpec& spec, MPI_Comm comm, const std::strin
     throw SimulationError("the column in " + dir + " was written by LAMMPS " + rec.lammps_version +
                           ", this is " + lmp.version());
   lmp.command("read_restart " + lmp.quoted_path(d / kRestartFile));
-  lmp.commands(dynamics_commands(dem.skin, dem.dt));
+  lmp.commands(dynamics_commands(dem.skin, dem.dt, dem.rotation));
   // The contact law is given again (the restart holds it too): the case, not the file, defines it.
   lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
   lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
@@ -473,7 +514,7 @@ std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm co
                           ckpt.manifest.value("lammps_version", std::string("?")) + ", this is " +
                           lmp->version());
   lmp->command("read_restart " + lmp->quoted_path(ckpt.dir / kCheckpointRestart));
-  lmp->commands(dynamics_commands(dem.skin, dem.dt));
+  lmp->commands(dynamics_commands(dem.skin, dem.dt, dem.rotation));
   lmp->commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
   for (const std::string& c : wall_commands(spec, geo, dem, sc, spec.walls.friction_deg))
     if (!defines_fix(c, kGateFix) && !(plan && defines_fix(c, kEndWallFix))) lmp->command(c);

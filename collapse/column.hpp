@@ -65,6 +65,9 @@ inline constexpr const char* kBaseFix = "base";
 inline constexpr const char* kLeftWallFix = "left";
 inline constexpr const char* kGateFix = "gate";
 
+/// A deposited column stands behind a gate at L_i until the collapse; a column from a file has none.
+inline bool has_gate(const CaseSpec& spec) { return !spec.column.from_file; }
+
 /// Builds the column of `spec` (ballistic deposition, frictionless compaction, trim to H_i, relaxation with
 /// friction). LAMMPS logs go to log_dir (none when empty).
 /// Without a cache: prepares, saves into a private temporary directory, loads, removes it.
@@ -83,7 +86,8 @@ struct ColumnCacheOptions {
 PreparedColumn obtain_column(const CaseSpec& spec, MPI_Comm comm, const std::string& log_dir,
                              const ColumnCacheOptions& cache);
 
-/// Prepares the column and writes dir/column.restart and dir/column.json (dir exists). Collective.
+/// Prepares the column and writes dir/column.restart and dir/column.json (dir exists). Collective. A column
+/// from a file (column.from_file) is placed as listed, at rest, without deposition, relaxation or gate.
 ColumnRecord prepare_column_files(const CaseSpec& spec, MPI_Comm comm, const std::string& log_dir,
                                   const std::string& dir);
 

@@ -127,8 +127,10 @@ const std::vector<MetricDefinition> kCatalogue = {
 
     // Submerged: energies with the buoyant weight; KE peak/area as above (the dry-weight ones are the
     // paper's).
-    {"E_0_buoyant", "J/m", "initial potential energy with the buoyant weight, E_0 (1 - rho_w/rho_s)", kWet,
-     [](M m) -> json { return m.E_0_buoyant; }},
+    {"E_0_buoyant", "J/m",
+     "initial potential energy with the buoyant weight, E_0 (1 - rho_w/rho_s); = E_0 with water.buoyancy "
+     "false",
+     kWet, [](M m) -> json { return m.E_0_buoyant; }},
     {"ke_peak_norm_buoyant", "1", "peak of KE / E_0_buoyant", kWet,
      [](M m) -> json { return m.ke_peak / m.run->buoyant_share; }},
     {"ke_total_norm_buoyant", "tau_c", "area under KE / E_0_buoyant", kWet,

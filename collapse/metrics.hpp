@@ -34,7 +34,7 @@ struct FinishedRun {
   bool checkpoints = false;     // checkpoints were on
   bool aoa_from_final = false;  // the angle of attack was measured on the final state
   double dt = 0.0;              // DEM step of the collapse [s]
-  double buoyant_share = 1.0;   // 1 - rho_w / rho_s submerged, 1 dry
+  double buoyant_share = 1.0;   // 1 - rho_w / rho_s submerged, 1 dry or with water.buoyancy false
   int mpi_ranks = 1;
   long long dem_steps = 0;  // after gate removal
   int checkpoints_written = 0;

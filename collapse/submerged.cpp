@@ -157,7 +157,7 @@ Vortices find_vortices(const WetContext& ctx, LammpsSession& lmp, double front_x
   const std::vector<double>&ux = fields.ux, &uy = fields.uy, &solid = fields.solid;
   // Q = (|Omega|^2 - |S|^2) / 2 from central differences, physical units [1/s^2].
   const double inv_dt = 1.0 / u.dt();
-  const double g_red = spec.dem.gravity * (1.0 - spec.water.density / spec.grains.density);
+  const double g_red = driving_gravity(spec);
   const double rate = std::sqrt(g_red * geo.H_i) / geo.H_i;  // the collapse's rate scale [1/s]
   const double q_min = rate * rate;
   const double min_area_cells = kPi * geo.mean_diameter * geo.mean_diameter / (u.dx() * u.dx());
