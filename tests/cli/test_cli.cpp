@@ -89,8 +89,39 @@ INSTANTIATE_TEST_SUITE_P(
                 "seed = 1.5"},
         BadCase{"negative_checkpoint_interval",
                 std::string(kMinimal) + ", \"output\": {\"checkpoint_interval_tau_c\": -0.5}}",
-                "output.checkpoint_interval_tau_c = -0.5"}),
+                "output.checkpoint_interval_tau_c = -0.5"},
+        BadCase{"buoyancy_not_a_boolean",
+                R"({"volume_cm3": 1e4, "aspect_ratio": 0.2, "fluid": "water", "seed": 1, "t_end_tau_c": 1,
+                    "water": {"buoyancy": "no"}})",
+                "water.buoyancy = \"no\""},
+        BadCase{"unknown_contact_model", std::string(kMinimal) + ", \"contact\": {\"model\": \"hertz\"}}",
+                "contact.model = \"hertz\""},
+        BadCase{"paper_code_zero_damping",
+                std::string(kMinimal) +
+                    ", \"contact\": {\"model\": \"paper_code\", \"normal_damping_N_s_m2\": 0}}",
+                "contact.normal_damping_N_s_m2 = 0"},
+        BadCase{"tsuji_row_with_paper_code",
+                std::string(kMinimal) + ", \"contact\": {\"model\": \"paper_code\", \"restitution\": 0.3}}",
+                "contact.restitution = 0.3"},
+        BadCase{"unknown_rotation", std::string(kMinimal) + ", \"contact\": {\"rotation\": \"none\"}}",
+                "contact.rotation = \"none\""},
+        BadCase{"missing_column_file",
+                std::string(kMinimal) + ", \"column\": {\"from_file\": \"/nonexistent/grains.csv\"}}",
+                "column.from_file = /nonexistent/grains.csv"}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// A bad grain list (column.from_file): exit 2, the file's line and value named, nothing written.
+TEST(BadInputFile, ColumnFileNamesTheLine) {
+  TempDir dir;
+  const auto grains = dir.write("grains.csv", "x,y,r\n0.0007,0.0007,0.0007\n0.0021,zero,0.0007\n");
+  const auto file = dir.write(
+      "case.json", std::string(kMinimal) + ", \"column\": {\"from_file\": \"" + grains.string() + "\"}}");
+  const fs::path out = dir.path() / "out";
+  const Result r = run("simulate " + file.string() + " --out " + out.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(grains.string() + " line 3: y = \"zero\""), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
 
 TEST(BadInputFile, MissingCaseFile) {
   TempDir dir;

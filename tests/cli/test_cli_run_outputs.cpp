@@ -213,4 +213,45 @@ TEST(RunOutputs, FluidFieldsComeWithAParaViewSeries) {
   }
 }
 
+// issue 16: a column from a grain list (a 10 x 5 square packing of 2.5 mm discs: L_i 50 mm, H_i 25 mm) with
+// the authors' contact law and no spin, dry and submerged without buoyancy. The run starts from the file's
+// grains (no deposition, relaxation or gate), the LAMMPS log holds the paper_code words, the resolved case
+// the file's hash; submerged, the fix gets `buoyancy 0` and E_0_buoyant is E_0.
+TEST(RunOutputs, ColumnFromFileWithThePaperCodeLaw) {
+  TempDir dir;
+  std::ostringstream csv;
+  csv << "x,y,r\n";
+  for (int j = 0; j < 5; ++j)
+    for (int i = 0; i < 10; ++i) csv << (2 * i + 1) * 2.5e-3 << "," << (2 * j + 1) * 2.5e-3 << ",0.0025\n";
+  const fs::path grains = dir.write("grains.csv", csv.str());
+  for (const std::string fluid : {"none", "water"}) {
+    const std::string water = fluid == "water"
+                                  ? R"(, "water": {"buoyancy": false, "dx_m": 8e-4, "les": "smagorinsky",
+                                          "target_lattice_velocity": 0.1})"
+                                  : "";
+    const fs::path file = dir.write("case_" + fluid + ".json",
+                                    R"({"volume_cm3": 1250, "aspect_ratio": 0.5, "fluid": ")" + fluid +
+                                        R"(", "seed": 1, "t_end_tau_c": 0.2, "grains": {"scale": 4.0},
+                "contact": {"model": "paper_code", "rotation": "suppressed"},
+                "column": {"from_file": ")" +
+                                        grains.string() + "\"}" + water + "}");
+    const fs::path out = dir.path() / ("out_" + fluid);
+    const Result r = run("simulate " + file.string() + " --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(metric(out, "n_discs"), 50);
+    EXPECT_EQ(metric(out, "dem_steps_preparation"), 0);
+    const nlohmann::json resolved = nlohmann::json::parse(read_file(out / "case.json"));
+    EXPECT_EQ(resolved.at("column").at("sha256").get<std::string>().size(), 64u);
+    const std::string log = read_file(out / "lammps.log");
+    EXPECT_NE(log.find("hooke 1600000 64 tangential linear_nohistory"), std::string::npos);
+    EXPECT_NE(log.find("damping velocity limit_damping"), std::string::npos);
+    EXPECT_NE(log.find("fix integrate all nve\n"), std::string::npos);
+    EXPECT_EQ(log.find("fix gate"), std::string::npos);
+    if (fluid == "water") {
+      EXPECT_NE(log.find(" buoyancy 0 "), std::string::npos);
+      EXPECT_DOUBLE_EQ(metric(out, "E_0_buoyant"), metric(out, "E_0"));
+    }
+  }
+}
+
 }  // namespace

@@ -151,5 +151,32 @@ TEST(BinaryCollision, RestitutionAtTheSimulationTimeStep) {
   EXPECT_NEAR(c.contact_time, dem.contact_time_min, 0.02 * dem.contact_time_min + dem.dt);
 }
 
+// contact.model paper_code (the authors' constant damping eta_n = 64 N s/m^2, Fn clipped at >= 0): the
+// restitution depends on the pair's size as the clipped spring-dashpot predicts, e = exp(-theta* zeta /
+// sqrt(1 - zeta^2)) with zeta = eta_n / (2 sqrt(kn m_eff)) (contact_law.hpp): 0.184 for two 0.5 mm discs,
+// 0.370 for two 1 mm discs (the unclipped formula would give 0.019 and 0.262). On the base: kn 3e6, eta 87.
+TEST(PaperCodeCollision, RestitutionOfTheConstantDampingDependsOnSize) {
+  const CaseSpec spec = resolve_case({{"volume_cm3", 10000},
+                                      {"aspect_ratio", 0.2},
+                                      {"fluid", "none"},
+                                      {"seed", 7},
+                                      {"t_end_tau_c", 1},
+                                      {"contact", {{"model", "paper_code"}}}});
+  for (double r : {0.5e-3, 1.0e-3}) {
+    const double m_eff = 0.5 * disc_mass(spec.grains.density, r);
+    const double zeta = dashpot_zeta(spec.contact.normal_damping, spec.contact.kn, m_eff);
+    const double expected = clipped_restitution_from_zeta(zeta);
+    const double tc = contact_time(spec.contact.kn, m_eff, 1.0);
+    const Collision c = collide_pair(spec, r, r, 0.1, tc / 400.0);
+    EXPECT_NEAR(c.restitution, expected, 0.005) << "r = " << r << " zeta = " << zeta;
+    std::printf("[paper_code] r = %.1f mm pair: zeta %.3f, e %.4f (clipped formula %.4f, unclipped %.4f)\n",
+                r * 1e3, zeta, c.restitution, expected, restitution_from_zeta(zeta));
+  }
+  const double r = 0.7e-3, m = disc_mass(spec.grains.density, r);
+  const double zeta = dashpot_zeta(spec.walls.normal_damping, spec.walls.kn, m);
+  const double tc = contact_time(spec.walls.kn, m, 1.0);
+  EXPECT_NEAR(collide_wall(spec, r, 0.1, tc / 400.0).restitution, clipped_restitution_from_zeta(zeta), 0.005);
+}
+
 }  // namespace
 }  // namespace runout
