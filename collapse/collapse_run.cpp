@@ -53,9 +53,10 @@ void record_provenance(json& provenance, const CollapseState& st, LammpsSession&
 }
 
 /// Up to the gate's removal on a prepared column: submerged, the closed tank, the coupling and a coupled
-/// rest with the gate closed so that column and water settle together under the buoyant weight (the column
-/// was relaxed dry: it is the dry twin's); then the initial state (packing, dimensions, E_0 with the dry
-/// weight, the paper's) and the gate removed instantaneously.
+/// rest with the gate closed so that column and water settle together under the grains' weight in water
+/// (buoyant, or full with water.buoyancy false; the column was relaxed dry: it is the dry twin's); then the
+/// initial state (packing, dimensions, E_0 with the dry weight, the paper's) and the gate removed
+/// instantaneously. A column from a file has no gate and no rest: its initial state is the file's.
 void open_gate(const CaseSpec& spec, const CaseGeometry& geo, LammpsSession& lmp, int rank, FluidPlan* plan,
                double& dt, bool& first, CollapseState& st) {
   const bool wet = plan != nullptr;

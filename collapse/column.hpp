@@ -109,7 +109,8 @@ void run_steps(LammpsSession& lmp, long long steps, bool& needs_setup);
 
 /// Submerged case (fluid water), over a prepared column in `lmp` (gate closed): widens the box to the tank,
 /// moves the end wall to the tank's, sets the DEM step from the fluid step, adds the coupling fix and runs
-/// the coupled rest (water.rest_tau_c) so that column and water settle together under the buoyant weight.
+/// the coupled rest (water.rest_tau_c) so that column and water settle together under the grains' weight
+/// in water (buoyant unless water.buoyancy is false; no rest for a column from a file).
 /// Returns the fluid plan; the rest's DEM steps in *rest_steps when given. One MPI rank.
 FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_setup,
                           long long* rest_steps = nullptr);
