@@ -188,6 +188,24 @@ TEST(CheckpointResume, DryRunKilledAfterACheckpointResumesBitIdentically) {
   expect_resume_is_bit_identical(dir, "dry", kDry, 0.5, {});
 }
 
+// A column from a grain list (no gate) with the authors' contact law and no spin (issue 16): the resumed
+// instance has the file column's fixes, so the run continues bit for bit.
+TEST(CheckpointResume, FileColumnWithThePaperCodeLawResumesBitIdentically) {
+  TempDir dir;
+  std::ofstream csv(dir.path() / "grains.csv");
+  csv.precision(17);
+  csv << "x,y,r\n";
+  for (int j = 0; j < 9; ++j)
+    for (int i = 0; i < 44; ++i) csv << (2 * i + 1) * 2.54e-3 << "," << (2 * j + 1) * 2.54e-3 << ",0.00254\n";
+  csv.close();
+  const std::string text = R"({"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "seed": 7,
+    "t_end_tau_c": 2, "grains": {"scale": 4.0}, "output": {"checkpoint_interval_tau_c": 0.5},
+    "contact": {"model": "paper_code", "rotation": "suppressed"},
+    "column": {"from_file": ")" +
+                           (dir.path() / "grains.csv").string() + "\"}}";
+  expect_resume_is_bit_identical(dir, "file", text.c_str(), 0.5, {});
+}
+
 TEST(CheckpointResume, SubmergedRunKilledAfterACheckpointResumesBitIdentically) {
   TempDir dir;
   expect_resume_is_bit_identical(dir, "wet", kWet, 1.0, {"fluid_t001.250.vti"});
