@@ -53,9 +53,10 @@ void record_provenance(json& provenance, const CollapseState& st, LammpsSession&
 }
 
 /// Up to the gate's removal on a prepared column: submerged, the closed tank, the coupling and a coupled
-/// rest with the gate closed so that column and water settle together under the buoyant weight (the column
-/// was relaxed dry: it is the dry twin's); then the initial state (packing, dimensions, E_0 with the dry
-/// weight, the paper's) and the gate removed instantaneously.
+/// rest with the gate closed so that column and water settle together under the grains' weight in water
+/// (buoyant, or full with water.buoyancy false; the column was relaxed dry: it is the dry twin's); then the
+/// initial state (packing, dimensions, E_0 with the dry weight, the paper's) and the gate removed
+/// instantaneously. A column from a file has no gate and no rest: its initial state is the file's.
 void open_gate(const CaseSpec& spec, const CaseGeometry& geo, LammpsSession& lmp, int rank, FluidPlan* plan,
                double& dt, bool& first, CollapseState& st) {
   const bool wet = plan != nullptr;
@@ -83,7 +84,7 @@ void open_gate(const CaseSpec& spec, const CaseGeometry& geo, LammpsSession& lmp
     const FixLbmPsm::Timers t = fluid_fix(lmp).timers();
     st.timers0 = {t.mapping_s, t.fluid_s, t.exchange_s, t.fluid_steps};
   }
-  lmp.command(std::string("unfix ") + kGateFix);
+  if (has_gate(spec)) lmp.command(std::string("unfix ") + kGateFix);
   first = true;  // fixes changed: the next run needs LAMMPS's setup
   st.step0 = lmp.step();
 }
@@ -199,7 +200,8 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
     take_column(column, st);
   }
   if (options.provenance) record_provenance(*options.provenance, st, *session, resume);
-  const double buoyant_share = wet ? 1.0 - spec.water.density / spec.grains.density : 1.0;
+  // The grains' weight in water / their weight: 1 - rho_w / rho_s, or 1 dry and with water.buoyancy false.
+  const double buoyant_share = driving_gravity(spec) / spec.dem.gravity;
   if (!resume) open_gate(spec, geo, *session, rank, wet ? &plan : nullptr, dt, first, st);
 
   // Run to t_end or until settled.

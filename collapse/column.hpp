@@ -65,6 +65,9 @@ inline constexpr const char* kBaseFix = "base";
 inline constexpr const char* kLeftWallFix = "left";
 inline constexpr const char* kGateFix = "gate";
 
+/// A deposited column stands behind a gate at L_i until the collapse; a column from a file has none.
+inline bool has_gate(const CaseSpec& spec) { return !spec.column.from_file; }
+
 /// Builds the column of `spec` (ballistic deposition, frictionless compaction, trim to H_i, relaxation with
 /// friction). LAMMPS logs go to log_dir (none when empty).
 /// Without a cache: prepares, saves into a private temporary directory, loads, removes it.
@@ -83,7 +86,8 @@ struct ColumnCacheOptions {
 PreparedColumn obtain_column(const CaseSpec& spec, MPI_Comm comm, const std::string& log_dir,
                              const ColumnCacheOptions& cache);
 
-/// Prepares the column and writes dir/column.restart and dir/column.json (dir exists). Collective.
+/// Prepares the column and writes dir/column.restart and dir/column.json (dir exists). Collective. A column
+/// from a file (column.from_file) is placed as listed, at rest, without deposition, relaxation or gate.
 ColumnRecord prepare_column_files(const CaseSpec& spec, MPI_Comm comm, const std::string& log_dir,
                                   const std::string& dir);
 
@@ -105,7 +109,8 @@ void run_steps(LammpsSession& lmp, long long steps, bool& needs_setup);
 
 /// Submerged case (fluid water), over a prepared column in `lmp` (gate closed): widens the box to the tank,
 /// moves the end wall to the tank's, sets the DEM step from the fluid step, adds the coupling fix and runs
-/// the coupled rest (water.rest_tau_c) so that column and water settle together under the buoyant weight.
+/// the coupled rest (water.rest_tau_c) so that column and water settle together under the grains' weight
+/// in water (buoyant unless water.buoyancy is false; no rest for a column from a file).
 /// Returns the fluid plan; the rest's DEM steps in *rest_steps when given. One MPI rank.
 FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_setup,
                           long long* rest_steps = nullptr);
