@@ -200,6 +200,29 @@ void remove_dir(const std::string& dir, MPI_Comm comm) {
   if (rank == 0) std::filesystem::remove_all(dir, ec);
 }
 
+/// The grains placed in the box with the case's contact law and walls, gravity and the guard (both
+/// preparation paths, deposited and from a file, start the prepared column's LAMMPS instance this way).
+void place_grains(LammpsSession& lmp, const CaseSpec& spec, const CaseGeometry& geo, const DemParameters& dem,
+                  const Scene& sc, const std::vector<measure::Disc>& discs) {
+  lmp.commands(sc.box);
+  lmp.create_discs(discs, spec.grains.density);
+  lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
+  lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
+  lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
+}
+
+/// Saves the prepared column into `dir`: the LAMMPS restart (positions, velocities, radii, masses, the
+/// pair's contact histories and the wall fixes' histories) and, from rank 0, its record.
+void save_column(LammpsSession& lmp, const std::string& dir, ColumnRecord& rec, Clock::time_point t0,
+                 int rank, MPI_Comm comm) {
+  const std::filesystem::path d(dir);
+  lmp.command("write_restart " + lmp.quoted_path(d / kRestartFile));
+  rec.preparation_wall_s = seconds_since(t0);
+  rec.lammps_version = lmp.version();
+  if (rank == 0) write_file(d / kRecordFile, record_to_json(rec).dump(2) + "\n");
+  MPI_Barrier(comm);
+}
+
 }  // namespace
 
 Energies energies(const GrainState& s, const std::vector<bool>* mask, double g) {
@@ -268,17 +291,9 @@ ColumnRecord file_column_files(const CaseSpec& spec, MPI_Comm comm, const std::s
   rec.deposited = file.discs.size();
   rec.relaxation.converged = true;  // nothing to relax: the file's state is the initial state
   LammpsSession lmp(comm, log_path(log_dir, run_layout::kRelaxationLog));
-  lmp.commands(sc.box);
-  lmp.create_discs(file.discs, spec.grains.density);
-  lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
-  lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
-  lmp.commands({sc.gravity, sc.guard, "thermo 1000000", "velocity all set 0 0 0"});
-  const std::filesystem::path d(dir);
-  lmp.command("write_restart " + lmp.quoted_path(d / kRestartFile));
-  rec.preparation_wall_s = seconds_since(t0);
-  rec.lammps_version = lmp.version();
-  if (rank == 0) write_file(d / kRecordFile, record_to_json(rec).dump(2) + "\n");
-  MPI_Barrier(comm);
+  place_grains(lmp, spec, geo, dem, sc, file.discs);
+  lmp.command("velocity all set 0 0 0");
+  save_column(lmp, dir, rec, t0, rank, comm);
   return rec;
 }
 
@@ -337,25 +352,15 @@ ColumnRecord prepare_column_files(const CaseSpec& spec, MPI_Comm comm, const std
 
   // 2. The trimmed column with friction, gate closed, relaxed to equilibrium under gravity.
   LammpsSession lmp(comm, log_path(log_dir, run_layout::kRelaxationLog));
-  lmp.commands(sc.box);
-  lmp.create_discs(kept, spec.grains.density);
-  lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
-  lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
-  lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
+  place_grains(lmp, spec, geo, dem, sc, kept);
   balance_ranks(lmp);  // after the pair style: fix balance must follow its neigh_history fix
   bool needs_setup = true;
   rec.relaxation = relax(lmp, dem.dt, chunk_time, spec.deposition.relax_ke_threshold,
                          spec.deposition.relax_hold_tau_c * geo.tau_c,
                          spec.deposition.relax_max_tau_c * geo.tau_c, g, comm, needs_setup);
   lmp.command("velocity all set 0 0 0");  // the collapse starts from rest
-  // 3. Saved: positions, velocities, radii, masses, the pair's contact histories (fix NEIGH_HISTORY) and
-  //    the wall fixes' histories (restored when fixes of the same ID and style are defined again).
-  const std::filesystem::path d(dir);
-  lmp.command("write_restart " + lmp.quoted_path(d / kRestartFile));
-  rec.preparation_wall_s = seconds_since(t0);
-  rec.lammps_version = lmp.version();
-  if (rank == 0) write_file(d / kRecordFile, record_to_json(rec).dump(2) + "\n");
-  MPI_Barrier(comm);
+  // 3. Saved; the wall fixes' histories are restored when fixes of the same ID and style are defined again.
+  save_column(lmp, dir, rec, t0, rank, comm);
   return rec;
 }
 
