@@ -22,6 +22,7 @@ add_library(lbmcore STATIC
   src/benchmark.cpp
   src/checkpoint.cpp
   src/disc_coverage.cpp
+  src/ibb.cpp
   src/psm.cpp
   src/solver.cpp
   src/units.cpp

@@ -220,6 +220,7 @@ void Solver::init_equilibrium(const std::function<CellMoments(int, int)>& field)
 }
 
 PsmField& Solver::enable_psm(PsmWeighting weighting) {
+  if (ibb_) throw ParameterError("PSM and moving interpolated bounce-back discs cannot be combined");
   if (!psm_) {
     psm_ = std::make_unique<PsmField>(cfg_.nx, cfg_.ny, cfg_.boundary[0].type == BoundaryType::kPeriodic,
                                       cfg_.boundary[2].type == BoundaryType::kPeriodic, weighting);
@@ -236,6 +237,26 @@ PsmField& Solver::psm() {
 const PsmField& Solver::psm() const {
   if (!psm_) throw ParameterError("PSM is not enabled (call Solver::enable_psm first)");
   return *psm_;
+}
+
+IbbField& Solver::enable_ibb() {
+  if (psm_) throw ParameterError("PSM and moving interpolated bounce-back discs cannot be combined");
+  if (!ibb_) {
+    use_two_grid();  // the recomputed boundary nodes read the source grid after the fused pass
+    ibb_ = std::make_unique<IbbField>(cfg_.nx, cfg_.ny, cfg_.boundary[0].type == BoundaryType::kPeriodic,
+                                      cfg_.boundary[2].type == BoundaryType::kPeriodic);
+  }
+  return *ibb_;
+}
+
+IbbField& Solver::ibb() {
+  if (!ibb_) throw ParameterError("moving interpolated bounce-back is not enabled (call Solver::enable_ibb)");
+  return *ibb_;
+}
+
+const IbbField& Solver::ibb() const {
+  if (!ibb_) throw ParameterError("moving interpolated bounce-back is not enabled (call Solver::enable_ibb)");
+  return *ibb_;
 }
 
 // Bulk cells: fluid, not on a Zou-He node row, all 8 neighbours inside the grid and fluid. They take the
@@ -914,6 +935,130 @@ void Solver::use_two_grid() {
   cfg_.streaming = Streaming::kTwoGrid;
 }
 
+template <class T>
+void Solver::ibb_prepare(T* src) {
+  IbbField& field = *ibb_;
+  field.finalize(solid_);
+  IbbField::Exchange& ex = field.mutable_exchange();
+  const int nx = cfg_.nx, ny = cfg_.ny;
+  const bool px = cfg_.boundary[0].type == BoundaryType::kPeriodic;
+  const bool py = cfg_.boundary[2].type == BoundaryType::kPeriodic;
+  // Nodes covered this step leave the fluid with their post-collision momentum.
+  for (const std::uint32_t idx : field.solid_nodes()) {
+    if (field.previous_owner(idx) >= 0) continue;
+    for (int q = 1; q < kQ; ++q) {
+      const double v = load_pop(src, q, pop(q, idx));
+      ex.covered[0] += v * kCx[q];
+      ex.covered[1] += v * kCy[q];
+    }
+    ++ex.covered_nodes;
+  }
+  // Nodes uncovered this step: equilibrium at the disc's rigid-body velocity at the node and the mean density
+  // of the neighbours that were fluid last step (ibb.hpp).
+  for (const std::uint32_t idx : field.previous_solid_nodes()) {
+    if (field.owner(idx) >= 0 || solid_[idx] >= 0) continue;
+    const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
+    double rho_sum = 0.0;
+    int count = 0;
+    for (int q = 1; q < kQ; ++q) {
+      int ni = i + kCx[q], nj = j + kCy[q];
+      if (ni < 0 || ni >= nx) {
+        if (!px) continue;
+        ni = (ni + nx) % nx;
+      }
+      if (nj < 0 || nj >= ny) {
+        if (!py) continue;
+        nj = (nj + ny) % ny;
+      }
+      const std::size_t n = index(ni, nj);
+      if (solid_[n] >= 0 || field.previous_owner(n) >= 0) continue;
+      for (int k = 0; k < kQ; ++k) rho_sum += load_pop(src, k, pop(k, n));
+      ++count;
+    }
+    const double rho = count > 0 ? rho_sum / count : 1.0;
+    double ux = 0.0, uy = 0.0;
+    const std::int32_t p = field.previous_owner(idx);
+    if (field.has_particle(p)) {
+      double rx, ry;
+      field.arm(p, i + 0.5, j + 0.5, rx, ry);
+      field.rigid_velocity(p, rx, ry, ux, uy);
+    }
+    for (int q = 0; q < kQ; ++q) store_pop(src, q, pop(q, idx), equilibrium(q, rho, ux, uy));
+    ex.refilled[0] += rho * ux;
+    ex.refilled[1] += rho * uy;
+    ++ex.refilled_nodes;
+  }
+}
+
+template <class Op, class T>
+void Solver::ibb_kernel(const Op& op, const T* src, T* dst) {
+  IbbField& field = *ibb_;
+  const int nx = cfg_.nx, ny = cfg_.ny;
+  const bool px = cfg_.boundary[0].type == BoundaryType::kPeriodic;
+  const bool py = cfg_.boundary[2].type == BoundaryType::kPeriodic;
+  const auto& links = field.links();
+  const auto& nodes = field.boundary_nodes();
+  const auto& start = field.link_start();
+  std::vector<ParticleLoad>& loads = field.mutable_loads();
+  IbbField::Exchange& ex = field.mutable_exchange();
+  for (std::size_t k = 0; k < nodes.size(); ++k) {
+    const std::size_t idx = nodes[k];
+    const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
+    double f[kQ];
+    gather(src, i, j, f, nullptr, kSameSlot);  // fixed obstacles and sides as usual; cut links replaced below
+    double rho = 0.0;
+    for (int q = 0; q < kQ; ++q) rho += load_pop(src, q, pop(q, idx));
+    for (std::uint32_t l = start[k]; l < start[k + 1]; ++l) {
+      const IbbField::Link& link = links[l];
+      const int p = link.p, back = kOpp[p];
+      const double qw = link.q;
+      // Surface velocity at the wall point x_f + q c_p.
+      double rx, ry, uwx, uwy;
+      field.arm(link.particle, i + 0.5 + qw * kCx[p], j + 0.5 + qw * kCy[p], rx, ry);
+      field.rigid_velocity(link.particle, rx, ry, uwx, uwy);
+      const double fp = load_pop(src, p, pop(p, idx));
+      const double wall = -6.0 * kW[p] * rho * (kCx[p] * uwx + kCy[p] * uwy);  // 2 w rho c_{-p}.u_w / c_s^2
+      double fin;
+      if (qw < 0.5) {
+        // Bouzidi et al. 2001, Eq. 5: needs f*_p one node further from the wall, at x_f - c_p.
+        int fi = i - kCx[p], fj = j - kCy[p];
+        bool fluid = true;
+        if (fi < 0 || fi >= nx) fluid = px, fi = (fi + nx) % nx;
+        if (fj < 0 || fj >= ny) fluid = fluid && py, fj = (fj + ny) % ny;
+        const std::size_t ff = index(fi, fj);
+        fluid = fluid && !excluded(ff);
+        fin = fluid ? 2.0 * qw * fp + (1.0 - 2.0 * qw) * load_pop(src, p, pop(p, ff)) + wall
+                    : fp + wall;  // fallback: half-way bounce-back
+      } else {
+        // Eq. 6.
+        fin = fp / (2.0 * qw) + (2.0 * qw - 1.0) / (2.0 * qw) * load_pop(src, back, pop(back, idx)) +
+              wall / (2.0 * qw);
+      }
+      f[back] = fin;
+      // Momentum exchange: plain (f*_p + f_{-p}) c_p, and Wen et al. 2014's Galilean-invariant form
+      // f*_p (c_p - u_w) - f_{-p} (c_{-p} - u_w).
+      const double mx = (fp + fin) * kCx[p], my = (fp + fin) * kCy[p];
+      ex.link[0] += mx;
+      ex.link[1] += my;
+      const double fx = mx - (fp - fin) * uwx, fy = my - (fp - fin) * uwy;
+      ParticleLoad& load = loads[static_cast<std::size_t>(link.particle)];
+      load.fx += fx;
+      load.fy += fy;
+      load.torque += rx * fy - ry * fx;
+    }
+    op(f, force_x(idx), force_y(idx));
+    for (int q = 0; q < kQ; ++q) store_pop(dst, q, pop(q, idx), f[q]);
+  }
+  // Covered nodes: equilibrium at rho = 1 and the rigid-body velocity, so that they stay finite.
+  for (const std::uint32_t idx : field.solid_nodes()) {
+    const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
+    double rx, ry, ux, uy;
+    field.arm(field.owner(idx), i + 0.5, j + 0.5, rx, ry);
+    field.rigid_velocity(field.owner(idx), rx, ry, ux, uy);
+    for (int q = 0; q < kQ; ++q) store_pop(dst, q, pop(q, idx), equilibrium(q, 1.0, ux, uy));
+  }
+}
+
 template <class Op, class T>
 void Solver::step_with_storage(const Op& op, T* src, T* dst) {
   if (psm_) psm_->finalize();  // a no-op when the caller finalized the mapping (and timed it as mapping)
@@ -933,6 +1078,7 @@ void Solver::step_with_storage(const Op& op, T* src, T* dst) {
     }
   }
   const bool nt = nontemporal_ && !in_place_;
+  if (ibb_) ibb_prepare(src);  // two grids only (enable_ibb)
   if (!cell_fx_.empty()) {
     bulk_kernel<Op, true, true>(op, src, dst, rd, wr, nt);
   } else if (cfg_.force_x != 0.0 || cfg_.force_y != 0.0) {
@@ -943,6 +1089,7 @@ void Solver::step_with_storage(const Op& op, T* src, T* dst) {
   if (!in_place_) {
     generic_kernel(op, src, dst);
     if (with_psm) psm_kernel(op, src, dst);
+    if (ibb_) ibb_kernel(op, src, dst);
   } else if (phase_ == 0) {
     in_place_generic_stream(op, dst);
   } else {
@@ -1025,7 +1172,7 @@ double Solver::check_stability() const {
 #pragma omp parallel for schedule(static) reduction(max : umax) reduction(| : failed)
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
-      if (solid_[index(i, j)] >= 0) continue;
+      if (excluded(index(i, j))) continue;
       const CellMoments m = moments(i, j);
       const double u = std::sqrt(m.ux * m.ux + m.uy * m.uy);
       if (!std::isfinite(m.rho) || !(m.rho > 0.0) || !std::isfinite(u) || u > limit) failed = 1;
@@ -1035,7 +1182,7 @@ double Solver::check_stability() const {
   if (!failed) return umax;
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
-      if (solid_[index(i, j)] >= 0) continue;
+      if (excluded(index(i, j))) continue;
       const CellMoments m = moments(i, j);
       const double u = std::sqrt(m.ux * m.ux + m.uy * m.uy);
       if (!std::isfinite(m.rho) || !(m.rho > 0.0)) {
@@ -1063,7 +1210,7 @@ void Solver::fields(std::vector<double>& rho, std::vector<double>& ux, std::vect
   for (int j = 0; j < cfg_.ny; ++j) {
     for (int i = 0; i < cfg_.nx; ++i) {
       const std::size_t idx = index(i, j);
-      if (solid_[idx] >= 0) continue;
+      if (excluded(idx)) continue;
       const CellMoments m = moments(i, j);
       rho[idx] = m.rho;
       ux[idx] = m.ux;
@@ -1108,7 +1255,7 @@ double Solver::max_velocity() const {
 #pragma omp parallel for schedule(static) reduction(max : umax)
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < cfg_.nx; ++i) {
-      if (solid_[index(i, j)] >= 0) continue;
+      if (excluded(index(i, j))) continue;
       const CellMoments m = moments(i, j);
       umax = std::max(umax, std::sqrt(m.ux * m.ux + m.uy * m.uy));
     }
@@ -1119,7 +1266,7 @@ double Solver::max_velocity() const {
 double Solver::total_mass() const {
   double mass = 0.0;
   for (std::size_t idx = 0; idx < n_; ++idx) {
-    if (solid_[idx] >= 0) continue;
+    if (excluded(idx)) continue;
     for (int q = 0; q < kQ; ++q) mass += value(q, idx);
   }
   return mass;
@@ -1128,7 +1275,7 @@ double Solver::total_mass() const {
 std::array<double, 2> Solver::total_momentum() const {
   double jx = 0.0, jy = 0.0;
   for (std::size_t idx = 0; idx < n_; ++idx) {
-    if (solid_[idx] >= 0) continue;
+    if (excluded(idx)) continue;
     for (int q = 0; q < kQ; ++q) {
       jx += kCx[q] * value(q, idx);
       jy += kCy[q] * value(q, idx);

@@ -16,7 +16,8 @@ lbmcore_test(lbmcore_unit_tests quick
   test_io.cpp
   test_benchmark.cpp
   test_precision.cpp
-  test_streaming.cpp)
+  test_streaming.cpp
+  test_ibb_basics.cpp)
 lbmcore_test(lbmcore_validation_tests validation
   test_channel_flows.cpp
   test_taylor_green.cpp

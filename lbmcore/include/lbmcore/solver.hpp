@@ -35,6 +35,7 @@
 #include "lbmcore/aligned_allocator.hpp"
 #include "lbmcore/collision.hpp"
 #include "lbmcore/config.hpp"
+#include "lbmcore/ibb.hpp"
 #include "lbmcore/psm.hpp"
 
 namespace runout::lbm {
@@ -83,6 +84,17 @@ class Solver {
   bool psm_enabled() const { return static_cast<bool>(psm_); }
   PsmField& psm();
   const PsmField& psm() const;
+
+  // --- Moving discs by interpolated bounce-back ------------------------------------------------------------
+  /// Enables moving interpolated bounce-back discs (ibb.hpp; not together with PSM); switches to the
+  /// two-grid kernel. The caller clears the returned field and adds every disc before each step; step()
+  /// builds the solid nodes and cut links, refills uncovered nodes and returns the loads in it.
+  IbbField& enable_ibb();
+  bool ibb_enabled() const { return static_cast<bool>(ibb_); }
+  IbbField& ibb();
+  const IbbField& ibb() const;
+  /// True where a fixed obstacle or (this step) a moving disc covers the node.
+  bool is_covered(int i, int j) const { return excluded(index(i, j)); }
 
   // --- Time stepping --------------------------------------------------------------------------------------
   /// One fused stream-collide step; runs the stability check every config.check_interval steps.
@@ -208,6 +220,15 @@ class Solver {
   template <class T>
   void gather(const T* src, int i, int j, double* f, double* obs, const int* slot_of) const;
   void zou_he(Side side, int i, int j, double* f) const;
+  /// Moving discs, before the fused pass: this step's geometry, the covered nodes' momentum, the refill of
+  /// the uncovered nodes in the source grid.
+  template <class T>
+  void ibb_prepare(T* src);
+  /// Moving discs, after it: recomputes every fluid node with a cut link from the source grid (Bouzidi's
+  /// rule on those links, loads into the field) and resets the covered nodes.
+  template <class Op, class T>
+  void ibb_kernel(const Op& op, const T* src, T* dst);
+  bool excluded(std::size_t idx) const { return solid_[idx] >= 0 || (ibb_ && ibb_->owner(idx) >= 0); }
   /// zou_he() on the Zou-He node rows and columns (a no-op elsewhere).
   void apply_zou_he(int i, int j, double* f) const;
   /// Collides one boundary-aware cell: PSM where covered (entry = its PsmField::cell_entry, >= 0; its load
@@ -240,6 +261,7 @@ class Solver {
   std::vector<double> obstacle_force_;       // 2 per obstacle
   std::vector<double> obstacle_force_next_;  // in place: the next step's, from this streaming step's push
   std::unique_ptr<PsmField> psm_;
+  std::unique_ptr<IbbField> ibb_;
   // Fraction q in (0, 1] of the link from a fluid cell (key idx * 9 + p, p pointing into the obstacle) to the
   // wall, for interpolated bounce-back. Sparse: only cut links of curved obstacles.
   std::unordered_map<std::size_t, double> link_q_;

@@ -1,0 +1,122 @@
+// Moving discs by interpolated bounce-back: the per-step solid geometry a coupling supplies (like PsmField),
+// its cut links, and the hydrodynamic force and torque the Solver returns per particle.
+//
+// Per fluid step the nodes whose centre lies inside a disc are solid (out of the collision). Every link from
+// a fluid node x_f to a solid node x_b = x_f + c_p is cut by the circle at x_w = x_f + q c_p, q in (0, 1].
+// The population that returns to x_f, f_{-p}(x_f, t+1), is Bouzidi, Firdaouss & Lallemand's (2001, Phys.
+// Fluids 13, 3452, Eqs. 5-6) linear interpolation with the moving-wall term of Lallemand & Luo (2003, Phys.
+// Rev. E 68, 036706, Eq. 16), m = 2 w_p rho c_{-p} . u_w / c_s^2, u_w = v + omega x (x_w - X) the disc's
+// surface velocity at the wall point and rho the density of x_f:
+//   q < 1/2:  f_{-p}(x_f) = 2q f*_p(x_f) + (1 - 2q) f*_p(x_f - c_p) + m,
+//   q >= 1/2: f_{-p}(x_f) = f*_p(x_f) / (2q) + (2q - 1)/(2q) f*_{-p}(x_f) + m / (2q).
+// Fallback: where q < 1/2 and x_f - c_p is not a fluid node (solid, a fixed obstacle, or outside a
+// non-periodic side) the link takes the half-way bounce-back f*_p(x_f) + m. (The authors' code reads that
+// node whatever it is, also when it lies inside another grain.)
+//
+// Force on the disc: the Galilean-invariant momentum exchange of Wen, Zhang, Tu, Wang & Fang (2014, J.
+// Comput. Phys. 266, 161, Eq. 13), per cut link F = f*_p (c_p - u_w) - f_{-p} (c_{-p} - u_w), torque
+// (x_w - X) x F. The plain exchange (f*_p + f_{-p}) c_p, what the fluid actually loses through the links, is
+// also kept (exchange()) so that a test can close the momentum balance.
+//
+// Nodes uncovered this step (solid last step, fluid now) are refilled before the step with the equilibrium
+// at the disc's rigid-body velocity at the node and the mean density of the neighbouring nodes that were
+// fluid last step (rho = 1 where there is none): the node was inside the disc, so its fluid moves with the
+// disc, and the neighbours' density keeps the pressure continuous. Covered nodes are reset every step to the
+// equilibrium at rho = 1 and their rigid-body velocity (as the authors do), so that they stay finite; no
+// fluid node reads them.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "lbmcore/psm.hpp"  // ParticleLoad
+
+namespace runout::lbm {
+
+class IbbField {
+ public:
+  /// One cut link: fluid node `fluid` (grid index), direction p into the solid, wall fraction q.
+  struct Link {
+    std::uint32_t fluid;
+    std::int32_t particle;
+    std::int8_t p;
+    double q;
+  };
+  /// Momentum bookkeeping of the last step (lattice units, summed over all discs).
+  struct Exchange {
+    double link[2] = {0.0, 0.0};      ///< plain momentum exchange over the cut links, sum (f*_p + f_{-p}) c_p
+    double covered[2] = {0.0, 0.0};   ///< momentum of the nodes covered this step (removed from the fluid)
+    double refilled[2] = {0.0, 0.0};  ///< momentum given to the nodes uncovered this step
+    long covered_nodes = 0;
+    long refilled_nodes = 0;
+  };
+
+  IbbField(int nx, int ny, bool periodic_x, bool periodic_y);
+
+  /// Forget the discs of the last step (the solid nodes stay until finalize()).
+  void clear();
+  /// Adds a disc of radius r (already multiplied by the hydrodynamic radius factor) centred at (cx, cy),
+  /// moving with (vx, vy) and angular velocity omega. particle is a dense index >= 0 chosen by the caller.
+  /// Where discs overlap, a node belongs to the disc added first.
+  void add_disc(int particle, double cx, double cy, double r, double vx, double vy, double omega);
+  /// Builds this step's solid nodes and cut links from the discs added since clear(); `blocked` (nx * ny,
+  /// >= 0 where a fixed obstacle lies) excludes fixed solids. Remembers the previous solid nodes for the
+  /// refill. Called by Solver::step().
+  void finalize(const std::vector<std::int32_t>& blocked);
+  bool finalized() const { return finalized_; }
+
+  /// Owning particle of a grid node this step, or -1 (fluid).
+  std::int32_t owner(std::size_t idx) const { return owner_.empty() ? -1 : owner_[idx]; }
+  /// Owner of the node in the previous step (-1: fluid then).
+  std::int32_t previous_owner(std::size_t idx) const { return previous_owner_[idx]; }
+  const std::vector<std::uint32_t>& solid_nodes() const { return solid_nodes_; }
+  const std::vector<std::uint32_t>& previous_solid_nodes() const { return previous_solid_nodes_; }
+  /// Cut links sorted by fluid node; boundary_nodes()[k] owns links [link_start()[k], link_start()[k+1]).
+  const std::vector<Link>& links() const { return links_; }
+  const std::vector<std::uint32_t>& boundary_nodes() const { return boundary_nodes_; }
+  const std::vector<std::uint32_t>& link_start() const { return link_start_; }
+
+  /// Per-particle loads of the last step (index = particle; Wen et al. 2014). Filled by Solver::step().
+  const std::vector<ParticleLoad>& loads() const { return loads_; }
+  std::vector<ParticleLoad>& mutable_loads() { return loads_; }
+  const Exchange& exchange() const { return exchange_; }
+  Exchange& mutable_exchange() { return exchange_; }
+  std::size_t num_particles() const { return state_.size(); }
+  bool has_particle(int p) const {
+    return p >= 0 && static_cast<std::size_t>(p) < state_.size() && state_[p].r > 0;
+  }
+
+  /// Lever arm from particle p's centre to point (x, y), minimum image on periodic axes.
+  void arm(std::int32_t p, double x, double y, double& rx, double& ry) const {
+    const Particle& s = state_[static_cast<std::size_t>(p)];
+    rx = x - s.cx;
+    ry = y - s.cy;
+    if (periodic_x_) rx -= nx_ * std::round(rx / nx_);
+    if (periodic_y_) ry -= ny_ * std::round(ry / ny_);
+  }
+  /// Rigid-body velocity v + omega x r of particle p at lever arm (rx, ry).
+  void rigid_velocity(std::int32_t p, double rx, double ry, double& ux, double& uy) const {
+    const Particle& s = state_[static_cast<std::size_t>(p)];
+    ux = s.vx - s.omega * ry;
+    uy = s.vy + s.omega * rx;
+  }
+
+ private:
+  struct Particle {
+    double cx = 0.0, cy = 0.0, r = 0.0, vx = 0.0, vy = 0.0, omega = 0.0;
+  };
+  int nx_, ny_;
+  bool periodic_x_, periodic_y_;
+  bool finalized_ = true;
+  std::vector<std::int32_t> order_;  // particles in the order they were added this step
+  std::vector<Particle> state_;
+  std::vector<std::int32_t> owner_, previous_owner_;  // nx * ny
+  std::vector<std::uint32_t> solid_nodes_, previous_solid_nodes_;
+  std::vector<Link> links_;
+  std::vector<std::uint32_t> boundary_nodes_, link_start_;
+  std::vector<ParticleLoad> loads_;
+  Exchange exchange_;
+};
+
+}  // namespace runout::lbm

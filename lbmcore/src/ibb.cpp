@@ -1,0 +1,109 @@
+#include "lbmcore/ibb.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lbmcore/d2q9.hpp"
+#include "lbmcore/errors.hpp"
+
+namespace runout::lbm {
+
+using namespace d2q9;
+
+IbbField::IbbField(int nx, int ny, bool periodic_x, bool periodic_y)
+    : nx_(nx), ny_(ny), periodic_x_(periodic_x), periodic_y_(periodic_y) {}
+
+void IbbField::clear() {
+  order_.clear();
+  state_.clear();
+  finalized_ = false;
+}
+
+void IbbField::add_disc(int particle, double cx, double cy, double r, double vx, double vy, double omega) {
+  if (particle < 0)
+    throw ParameterError("IbbField::add_disc: particle index " + std::to_string(particle) + " < 0");
+  if (!(r > 0.0)) throw ParameterError("IbbField::add_disc: radius " + std::to_string(r) + " must be > 0");
+  const auto p = static_cast<std::size_t>(particle);
+  if (state_.size() <= p) state_.resize(p + 1);
+  state_[p] = {cx, cy, r, vx, vy, omega};
+  order_.push_back(particle);
+  finalized_ = false;
+}
+
+void IbbField::finalize(const std::vector<std::int32_t>& blocked) {
+  const std::size_t n = static_cast<std::size_t>(nx_) * ny_;
+  if (owner_.empty()) {
+    owner_.assign(n, -1);
+    previous_owner_.assign(n, -1);
+  }
+  // The current geometry becomes the previous one; only the listed nodes are touched.
+  for (std::uint32_t idx : previous_solid_nodes_) previous_owner_[idx] = -1;
+  for (std::uint32_t idx : solid_nodes_) previous_owner_[idx] = owner_[idx], owner_[idx] = -1;
+  previous_solid_nodes_.swap(solid_nodes_);
+  solid_nodes_.clear();
+  links_.clear();
+  boundary_nodes_.clear();
+  link_start_.clear();
+  // Wrapped node coordinate along an axis, or -1 outside a non-periodic side.
+  const auto wrap = [](int k, int size, bool periodic) {
+    if (k >= 0 && k < size) return k;
+    if (!periodic) return -1;
+    return ((k % size) + size) % size;
+  };
+  for (const std::int32_t p : order_) {
+    const Particle& s = state_[static_cast<std::size_t>(p)];
+    const int i0 = static_cast<int>(std::floor(s.cx - s.r)) - 1,
+              i1 = static_cast<int>(std::ceil(s.cx + s.r)) + 1;
+    const int j0 = static_cast<int>(std::floor(s.cy - s.r)) - 1,
+              j1 = static_cast<int>(std::ceil(s.cy + s.r)) + 1;
+    for (int j = j0; j <= j1; ++j) {
+      const int wj = wrap(j, ny_, periodic_y_);
+      if (wj < 0) continue;
+      for (int i = i0; i <= i1; ++i) {
+        const int wi = wrap(i, nx_, periodic_x_);
+        if (wi < 0) continue;
+        const double dx = i + 0.5 - s.cx, dy = j + 0.5 - s.cy;
+        if (dx * dx + dy * dy > s.r * s.r) continue;
+        const std::size_t idx = static_cast<std::size_t>(wj) * nx_ + wi;
+        if (owner_[idx] >= 0 || blocked[idx] >= 0) continue;
+        owner_[idx] = p;
+        solid_nodes_.push_back(static_cast<std::uint32_t>(idx));
+      }
+    }
+  }
+  // Cut links: fluid node x_f = x_b - c_p next to solid node x_b, wall at x_f + q c_p with q the smaller root
+  // in (0, 1] of |x_f + q c_p - X|^2 = r^2 (x_f lies outside every disc, x_b inside its owner's).
+  for (const std::uint32_t b : solid_nodes_) {
+    const int bi = static_cast<int>(b % nx_), bj = static_cast<int>(b / nx_);
+    const std::int32_t p_owner = owner_[b];
+    const Particle& s = state_[static_cast<std::size_t>(p_owner)];
+    for (int p = 1; p < kQ; ++p) {
+      const int fi = wrap(bi - kCx[p], nx_, periodic_x_), fj = wrap(bj - kCy[p], ny_, periodic_y_);
+      if (fi < 0 || fj < 0) continue;
+      const std::size_t f = static_cast<std::size_t>(fj) * nx_ + fi;
+      if (owner_[f] >= 0 || blocked[f] >= 0) continue;
+      double dx, dy;
+      arm(p_owner, fi + 0.5, fj + 0.5, dx, dy);
+      const double a = kCx[p] * kCx[p] + kCy[p] * kCy[p];
+      const double bq = 2.0 * (dx * kCx[p] + dy * kCy[p]);
+      const double c = dx * dx + dy * dy - s.r * s.r;
+      const double disc = std::max(0.0, bq * bq - 4.0 * a * c);
+      const double q = std::clamp((-bq - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
+      links_.push_back({static_cast<std::uint32_t>(f), p_owner, static_cast<std::int8_t>(p), q});
+    }
+  }
+  std::sort(links_.begin(), links_.end(),
+            [](const Link& x, const Link& y) { return x.fluid != y.fluid ? x.fluid < y.fluid : x.p < y.p; });
+  for (std::size_t k = 0; k < links_.size(); ++k) {
+    if (k == 0 || links_[k].fluid != links_[k - 1].fluid) {
+      boundary_nodes_.push_back(links_[k].fluid);
+      link_start_.push_back(static_cast<std::uint32_t>(k));
+    }
+  }
+  link_start_.push_back(static_cast<std::uint32_t>(links_.size()));
+  loads_.assign(state_.size(), ParticleLoad{});
+  exchange_ = Exchange{};
+  finalized_ = true;
+}
+
+}  // namespace runout::lbm

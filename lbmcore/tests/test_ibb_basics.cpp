@@ -1,0 +1,106 @@
+// Moving discs by interpolated bounce-back (ibb.hpp): geometry, exact momentum balance, and the disc at rest
+// against the fixed interpolated bounce-back disc. Label quick.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "lbmcore/errors.hpp"
+#include "test_helpers.hpp"
+
+using namespace lbmtest;
+
+TEST(Ibb, CutLinksLieOnTheCircle) {
+  lbm::IbbField field(32, 32, true, true);
+  field.clear();
+  field.add_disc(0, 10.3, 11.7, 4.4, 0.0, 0.0, 0.0);
+  field.add_disc(1, 31.0, 0.5, 3.0, 0.0, 0.0, 0.0);  // wraps around both periodic edges
+  std::vector<std::int32_t> blocked(32 * 32, -1);
+  field.finalize(blocked);
+  ASSERT_FALSE(field.links().empty());
+  const double centre[2][2] = {{10.3, 11.7}, {31.0, 0.5}};
+  const double radius[2] = {4.4, 3.0};
+  for (const auto& l : field.links()) {
+    EXPECT_EQ(field.owner(l.fluid), -1);
+    EXPECT_GT(l.q, 0.0);
+    EXPECT_LE(l.q, 1.0);
+    const int i = static_cast<int>(l.fluid % 32), j = static_cast<int>(l.fluid / 32);
+    double x = i + 0.5 + l.q * lbm::d2q9::kCx[l.p] - centre[l.particle][0];
+    double y = j + 0.5 + l.q * lbm::d2q9::kCy[l.p] - centre[l.particle][1];
+    x -= 32 * std::round(x / 32), y -= 32 * std::round(y / 32);
+    EXPECT_NEAR(std::hypot(x, y), radius[l.particle], 1e-9);
+  }
+}
+
+TEST(Ibb, CannotBeCombinedWithPsm) {
+  lbm::Solver s(periodic_box(16, 16, lbm::Operator::kBgk, 0.8));
+  s.enable_ibb();
+  EXPECT_FALSE(s.in_place_streaming());
+  EXPECT_THROW(s.enable_psm(lbm::PsmWeighting::kNobleTorczynski), lbm::ParameterError);
+}
+
+TEST(Ibb, FluidMomentumChangeEqualsExchangeAndCoverRefillToRoundOff) {
+  // No body force, periodic box, two discs moving (one spinning, one wrapping around the corner) so that
+  // nodes are covered and uncovered every few steps: per step the fluid's momentum changes by minus the plain
+  // link exchange, minus the covered nodes' momentum, plus the refilled nodes' (ibb.hpp).
+  auto c = periodic_box(40, 32, lbm::Operator::kMrt, 0.53);
+  lbm::Solver s(c);
+  s.init_equilibrium([](int i, int j) {
+    return lbm::CellMoments{1.0, 0.03 * std::sin(2 * M_PI * j / 32.0), 0.02 * std::cos(2 * M_PI * i / 40.0)};
+  });
+  auto& field = s.enable_ibb();
+  double max_residual = 0.0, max_link = 0.0;
+  long covered = 0, refilled = 0;
+  for (int step = 0; step < 80; ++step) {
+    field.clear();
+    field.add_disc(0, 12.3 + 0.07 * step, 15.1 - 0.03 * step, 5.2, 0.07, -0.03, 0.002);
+    field.add_disc(1, 38.5 - 0.05 * step, 2.0, 3.0, -0.05, 0.0, 0.0);
+    const auto p0 = s.total_momentum();
+    s.step();
+    const auto p1 = s.total_momentum();
+    const auto& ex = field.exchange();
+    covered += step > 0 ? ex.covered_nodes : 0;
+    refilled += ex.refilled_nodes;
+    for (int a = 0; a < 2; ++a) {
+      const double r = p1[a] - p0[a] + ex.link[a] + ex.covered[a] - ex.refilled[a];
+      max_residual = std::max(max_residual, std::fabs(r));
+      max_link = std::max(max_link, std::fabs(ex.link[a]));
+    }
+  }
+  std::printf(
+      "[ibb momentum] 80 steps, %ld nodes covered, %ld refilled: max |dp + exchange + covered - refilled| = "
+      "%.2e (max |exchange| %.2e)\n",
+      covered, refilled, max_residual, max_link);
+  EXPECT_GT(covered, 0);
+  EXPECT_GT(refilled, 0);
+  EXPECT_LT(max_residual, 1e-12);
+}
+
+TEST(Ibb, DiscAtRestMatchesTheFixedInterpolatedDisc) {
+  // The same periodic array as Psm.FixedDiscDragMatchesBounceBackDisc (disc d = 16 in 64^2, TRT tau = 1,
+  // body force 1e-6), 1000 steps: with u_w = 0 the moving-disc code applies the same Bouzidi rule, fallback
+  // and momentum exchange as Solver::add_solid_disc(..., true), so the force agrees to round-off.
+  double force[2];
+  for (int moving = 0; moving < 2; ++moving) {
+    auto c = periodic_box(64, 64, lbm::Operator::kTrt, 1.0);
+    c.collision.trt_magic = 3.0 / 16.0;
+    c.force_x = 1e-6;
+    lbm::Solver s(c);
+    const double cx = 32.3, cy = 32.2;
+    if (moving) {
+      auto& field = s.enable_ibb();
+      for (int n = 0; n < 1000; ++n) {
+        field.clear();
+        field.add_disc(0, cx, cy, 8.0, 0.0, 0.0, 0.0);
+        s.step();
+      }
+      force[1] = field.loads()[0].fx;
+    } else {
+      s.add_solid_disc(cx, cy, 8.0, 0, true);
+      s.run(1000);
+      force[0] = s.obstacle_force(0)[0];
+    }
+  }
+  std::printf("[ibb at rest] force fixed disc %.10e, moving-disc code %.10e\n", force[0], force[1]);
+  EXPECT_NEAR(force[1] / force[0], 1.0, 1e-9);
+}
