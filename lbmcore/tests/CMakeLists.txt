@@ -23,6 +23,7 @@ lbmcore_test(lbmcore_validation_tests validation
   test_taylor_green.cpp
   test_conservation.cpp
   test_psm.cpp
+  test_ibb.cpp
   test_schaefer_turek.cpp
   test_stability.cpp
   test_precision_validation.cpp)

@@ -104,3 +104,19 @@ TEST(Ibb, DiscAtRestMatchesTheFixedInterpolatedDisc) {
   std::printf("[ibb at rest] force fixed disc %.10e, moving-disc code %.10e\n", force[0], force[1]);
   EXPECT_NEAR(force[1] / force[0], 1.0, 1e-9);
 }
+
+TEST(Ibb, SpinningDiscFeelsARetardingTorqueAndNoNetForce) {
+  // A disc spinning in place in fluid at rest (periodic 48^2, BGK tau = 0.8), 400 steps: the torque opposes
+  // the spin, and by symmetry the net force is small next to torque / r.
+  lbm::Solver s(periodic_box(48, 48, lbm::Operator::kBgk, 0.8));
+  auto& field = s.enable_ibb();
+  for (int n = 0; n < 400; ++n) {
+    field.clear();
+    field.add_disc(0, 24.0, 24.0, 6.3, 0.0, 0.0, 0.005);
+    s.step();
+  }
+  const auto& l = field.loads()[0];
+  std::printf("[ibb spin] torque %.4e, force (%.2e, %.2e)\n", l.torque, l.fx, l.fy);
+  EXPECT_LT(l.torque, 0.0);
+  EXPECT_LT(std::hypot(l.fx, l.fy), 1e-3 * std::fabs(l.torque) / 6.3);
+}
