@@ -311,12 +311,21 @@ void add_water(std::vector<Param>& t) {
           .doc("1", "[ours] lbmcore's validated value", "Smagorinsky constant (with les \"smagorinsky\")"));
   t.push_back(param("water.hydrodynamic_radius_factor", ParamKind::number, fix.hradius)
                   .bounds(0, 1, true)
-                  .doc("1", "[paper] 0.8 R (0.85 in the authors' code)",
-                       "hydrodynamic radius / grain radius (Kumar's thesis: run-out is sensitive to it)"));
+                  .doc("1", "[paper] 0.8 R (0.85 in the authors' code, with coupling \"ibb\")",
+                       "hydrodynamic radius / grain radius, for either coupling (Kumar's thesis: run-out is "
+                       "sensitive to it)"));
   t.push_back(param("water.psm_weighting", ParamKind::choice, "nt")
                   .one_of({"nt", "linear"})
                   .doc("", "[ours] lbmcore/README.md",
                        "PSM weighting: Noble-Torczynski (validated at tau 0.504) or linear"));
+  t.push_back(
+      param("water.coupling", ParamKind::choice, "psm")
+          .one_of({"psm", "ibb"})
+          .doc("", "[ours] psm; [authors' code] ibb",
+               "grain-fluid coupling: \"psm\" partially saturated cells (the default, left out of the "
+               "resolved case and the run id) or \"ibb\" moving discs by interpolated bounce-back, as "
+               "the authors (two-grid kernel, slower; docs/VALIDATION.md, \"Moving discs by "
+               "interpolated bounce-back\")"));
   t.push_back(param("water.precision", ParamKind::choice, "f64")
                   .one_of({"f64", "f32"})
                   .doc("", "[ours] lbmcore: double, or single storage of f - w (docs/VALIDATION.md)",
@@ -590,6 +599,11 @@ nlohmann::json resolve_case_json(const nlohmann::json& input) {
       resolved["water"]["precision"] == case_table().default_of("water.precision"))
     resolved["water"].erase("precision");
 
+  // The default coupling (PSM) is left out too: every case written before the field keeps its run id.
+  if (resolved.contains("water") &&
+      resolved["water"]["coupling"] == case_table().default_of("water.coupling"))
+    resolved["water"].erase("coupling");
+
   // Off, buoyancy is recorded; on (the default) it is left out, as precision above.
   if (resolved.contains("water") && resolved["water"]["buoyancy"] == true)
     resolved["water"].erase("buoyancy");
@@ -673,7 +687,8 @@ CaseSpec case_from_resolved(const nlohmann::json& r) {
                w["vti_times_tau_c"].get<std::vector<double>>(),
                w["failure_plane_deg"],
                w.value("precision", case_table().default_of("water.precision").get<std::string>()),
-               w.value("buoyancy", true)};
+               w.value("buoyancy", true),
+               w.value("coupling", case_table().default_of("water.coupling").get<std::string>())};
   }
   const json& m = r["measure"];
   s.measure = {m["front_min_contacts"].get<int>(), m["contact_gap_tolerance"], m["aoa_time_tau_c"],

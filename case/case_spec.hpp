@@ -107,6 +107,7 @@ struct CaseSpec {
     double failure_plane_deg;
     std::string precision;  // population storage: "f64" or "f32"
     bool buoyancy;          // the fix adds rho_w pi r^2 g per grain; false: full weight (the authors' runs)
+    std::string coupling;   // "psm" (partially saturated cells) or "ibb" (interpolated bounce-back)
   } water;
 
   struct Output {

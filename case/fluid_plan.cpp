@@ -34,6 +34,7 @@ LbmPsmParams fix_params_for(const CaseSpec& spec, const FluidPlan& plan) {
   f.weighting = lbm_psm_weighting(w.weighting);
   f.check = w.check_interval;
   f.precision = lbm_psm_precision(w.precision);
+  f.coupling = lbm_psm_coupling(w.coupling);
   return f;
 }
 

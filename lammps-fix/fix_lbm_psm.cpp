@@ -62,12 +62,20 @@ void FixLbmPsm::prepare() {
     setup_ = make_lbm_psm_setup(params_, dt);
     solver_ = std::make_unique<lbm::Solver>(setup_.config);
     solver_->init_equilibrium(1.0, 0.0, 0.0);
-    solver_->enable_psm(params_.weighting);
+    enable_coupling(*solver_);
   } catch (const std::exception& e) {  // std::invalid_argument, lbm::ParameterError, std::bad_alloc
     fail(e.what());
   }
   dt_dem_ = dt;
   nevery = setup_.substeps;
+}
+
+void FixLbmPsm::enable_coupling(lbm::Solver& s) const {
+  if (params_.coupling == FluidCoupling::ibb) {
+    s.enable_ibb();
+  } else {
+    s.enable_psm(params_.weighting);
+  }
 }
 
 lbm::Solver& FixLbmPsm::solver() {
@@ -115,10 +123,17 @@ void FixLbmPsm::end_of_step() { fluid_step(); }
 void FixLbmPsm::fluid_step() {
   lbm::Solver& s = solver();
   const lbm::Units& u = setup_.units;
-  lbm::PsmField& psm = s.psm();
-  // 1. Mapping: discs of the group at this instant (full-step velocities), hydrodynamic radius.
+  const bool ibb = params_.coupling == FluidCoupling::ibb;
+  lbm::PsmField* psm = ibb ? nullptr : &s.psm();
+  lbm::IbbField* field = ibb ? &s.ibb() : nullptr;
+  // 1. Mapping: discs of the group at this instant (full-step velocities), hydrodynamic radius. (ibb: the
+  //    solid nodes and cut links are built inside the fluid step, so its timer holds them.)
   auto t0 = Clock::now();
-  psm.clear();
+  if (ibb) {
+    field->clear();
+  } else {
+    psm->clear();
+  }
   tag_of_particle_.clear();
   mapped_.clear();
   const double to_lattice_v = u.dt() / u.dx();
@@ -144,9 +159,14 @@ void FixLbmPsm::fluid_step() {
                        atom->v[i][1] * to_lattice_v,
                        atom->omega[i][2] * u.dt()};
     mapped_.push_back(d);
-    psm.add_disc(k, d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+    if (ibb) {
+      field->add_disc(k, d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+    } else {
+      psm->add_disc(k, d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+    }
   }
-  psm.finalize();  // merge and order the covered cells here, so that the mapping timer holds all of it
+  if (psm)
+    psm->finalize();  // merge and order the covered cells here, so that the mapping timer holds all of it
   timers_.mapping_s += since(t0);
 
   // 2. The fluid step; a scan every `check` steps for the largest lattice speed (lbmcore's own check
@@ -175,7 +195,7 @@ void FixLbmPsm::fluid_step() {
 
   // 3. Loads by tag (physical units) for the next sub-steps.
   t0 = Clock::now();
-  const auto& loads = psm.loads();
+  const auto& loads = ibb ? field->loads() : psm->loads();
   const auto max_tag = static_cast<std::size_t>(atom->map_tag_max);
   if (by_tag_.size() < max_tag + 1) by_tag_.resize(max_tag + 1);
   std::fill(by_tag_.begin(), by_tag_.end(), Load{});
@@ -218,16 +238,30 @@ void FixLbmPsm::restore(lbm::Solver&& solver, State state) {
          std::to_string(setup.config.collision.tau) + ")");
   setup_ = std::move(setup);
   solver_ = std::make_unique<lbm::Solver>(std::move(solver));
-  lbm::PsmField& psm = solver_->enable_psm(params_.weighting);
-  // The coverage of the last fluid step, in its order: the same cells and fractions as the saved run held.
-  psm.clear();
+  enable_coupling(*solver_);
+  // The coverage of the last fluid step, in its order: the same cells and fractions (ibb: the same solid
+  // nodes, the next step's previous geometry) as the saved run held.
+  const bool ibb = params_.coupling == FluidCoupling::ibb;
+  if (ibb) {
+    solver_->ibb().clear();
+  } else {
+    solver_->psm().clear();
+  }
   tag_of_particle_.clear();
   for (std::size_t k = 0; k < state.mapped.size(); ++k) {
     const MappedDisc& d = state.mapped[k];
     tag_of_particle_.push_back(d.tag);
-    psm.add_disc(static_cast<int>(k), d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+    if (ibb) {
+      solver_->ibb().add_disc(static_cast<int>(k), d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+    } else {
+      solver_->psm().add_disc(static_cast<int>(k), d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+    }
   }
-  psm.finalize();
+  if (ibb) {
+    solver_->map_ibb();
+  } else {
+    solver_->psm().finalize();
+  }
   mapped_ = std::move(state.mapped);
   by_tag_ = std::move(state.by_tag);
   remaining_substeps_ = state.remaining_substeps;

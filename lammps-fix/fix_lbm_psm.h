@@ -101,6 +101,8 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
  private:
   void fail(const std::string& message);
   void fluid_step();
+  /// PSM or moving interpolated bounce-back discs on s, as the keyword coupling says.
+  void enable_coupling(lbm::Solver& s) const;
 
   LbmPsmParams params_;
   LbmPsmSetup setup_;

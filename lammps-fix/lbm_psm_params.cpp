@@ -64,6 +64,7 @@ constexpr Choice<lbm::Operator> kCollisions[] = {
 constexpr Choice<FluidBound> kBounds[] = {{"wall", FluidBound::wall}, {"periodic", FluidBound::periodic}};
 constexpr Choice<lbm::PsmWeighting> kWeightings[] = {{"nt", lbm::PsmWeighting::kNobleTorczynski},
                                                      {"linear", lbm::PsmWeighting::kLinear}};
+constexpr Choice<FluidCoupling> kCouplings[] = {{"psm", FluidCoupling::psm}, {"ibb", FluidCoupling::ibb}};
 constexpr Choice<lbm::Precision> kPrecisions[] = {{"f64", lbm::Precision::kFloat64},
                                                   {"f32", lbm::Precision::kFloat32}};
 
@@ -195,6 +196,14 @@ const std::vector<Entry>& table() {
        [](LbmPsmParams& p, const Words& v) { p.weighting = lbm_psm_weighting(v[0]); },
        [](const LbmPsmParams& p) { return Words{word_of(kWeightings, p.weighting)}; },
        Render::always},
+      {{"coupling", "psm|ibb",
+        "psm: partially saturated cells (weighting applies); ibb: moving discs by interpolated bounce-back "
+        "(the authors' coupling, with hradius 0.85 in their code)",
+        "psm"},
+       1,
+       [](LbmPsmParams& p, const Words& v) { p.coupling = lbm_psm_coupling(v[0]); },
+       [](const LbmPsmParams& p) { return Words{word_of(kCouplings, p.coupling)}; },
+       Render::unless_default},
       {{"check", "N", "stability check every N fluid steps", "100"},
        1,
        [](LbmPsmParams& p, const Words& v) { p.check = integer("check", v[0], 1, "an integer >= 1"); },
@@ -251,6 +260,9 @@ lbm::PsmWeighting lbm_psm_weighting(const std::string& word) {
 }
 lbm::Precision lbm_psm_precision(const std::string& word) {
   return choose("precision", kPrecisions, "f64 or f32", word);
+}
+FluidCoupling lbm_psm_coupling(const std::string& word) {
+  return choose("coupling", kCouplings, "psm or ibb", word);
 }
 
 const LbmPsmParams& lbm_psm_defaults() {

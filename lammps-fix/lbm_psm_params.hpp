@@ -21,6 +21,9 @@
 namespace runout {
 
 enum class FluidBound { wall, periodic };
+/// How grains and fluid are coupled: partially saturated cells (lbmcore psm.hpp) or moving discs by
+/// interpolated bounce-back (lbmcore ibb.hpp, the authors' choice).
+enum class FluidCoupling { psm, ibb };
 
 /// The fix's parameters. A value-initialised LbmPsmParams is all zeros (and the first enumerators), not the
 /// fix's defaults: start from lbm_psm_defaults() or parse_lbm_psm_args.
@@ -43,6 +46,7 @@ struct LbmPsmParams {
   lbm::PsmWeighting weighting{};
   lbm::Precision precision{};
   double max_lattice_velocity = 0.0;  // a lattice speed above this stops the run (instability)
+  FluidCoupling coupling{};
 };
 
 /// One keyword: name, the values it takes (for messages and docs), what it means, and the words of its
@@ -75,6 +79,7 @@ std::vector<std::string> to_args(const LbmPsmParams& p);
 lbm::Operator lbm_psm_collision(const std::string& word);
 lbm::PsmWeighting lbm_psm_weighting(const std::string& word);
 lbm::Precision lbm_psm_precision(const std::string& word);
+FluidCoupling lbm_psm_coupling(const std::string& word);
 
 /// What the parameters and the DEM time step imply.
 struct LbmPsmSetup {

@@ -249,6 +249,8 @@ IbbField& Solver::enable_ibb() {
   return *ibb_;
 }
 
+void Solver::map_ibb() { ibb().finalize(solid_); }
+
 IbbField& Solver::ibb() {
   if (!ibb_) throw ParameterError("moving interpolated bounce-back is not enabled (call Solver::enable_ibb)");
   return *ibb_;

@@ -167,6 +167,38 @@ TEST(CaseSpec, LatticePrecisionIsOmittedWhenDoubleAndReachesTheFixWhenSingle) {
   }
 }
 
+// water.coupling: the default PSM is left out of the resolved case (cases written before the field keep
+// their run ids and fix commands); "ibb" is kept and reaches the fix command; anything else is refused by
+// name.
+TEST(CaseSpec, CouplingIsOmittedWhenPsmAndReachesTheFixWhenIbb) {
+  json in = minimal();
+  in["fluid"] = "water";
+  const json psm = resolve_case_json(in);
+  EXPECT_FALSE(psm["water"].contains("coupling"));
+  EXPECT_EQ(case_from_resolved(psm).water.coupling, "psm");
+  {
+    const CaseSpec spec = case_from_resolved(psm);
+    const FluidPlan plan = plan_fluid(spec, case_geometry(spec), derive_dem(spec));
+    EXPECT_EQ(plan.fix_command.find(" coupling "), std::string::npos) << plan.fix_command;
+  }
+  in["water"] = {{"coupling", "psm"}};
+  EXPECT_EQ(resolve_case_json(in), psm);
+  in["water"] = {{"coupling", "ibb"}};
+  const json ibb = resolve_case_json(in);
+  EXPECT_EQ(ibb["water"]["coupling"], "ibb");
+  EXPECT_EQ(resolve_case_json(ibb), ibb);
+  const CaseSpec spec = case_from_resolved(ibb);
+  const FluidPlan plan = plan_fluid(spec, case_geometry(spec), derive_dem(spec));
+  EXPECT_NE(plan.fix_command.find(" coupling ibb"), std::string::npos) << plan.fix_command;
+  in["water"] = {{"coupling", "imb"}};
+  try {
+    resolve_case_json(in);
+    ADD_FAILURE() << "imb accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "water.coupling");
+  }
+}
+
 TEST(CaseSpec, ParameterDocListsEveryGroup) {
   const std::string doc = case_parameter_doc();
   for (const char* p : {"`volume_cm3`", "`grains.scale`", "`contact.kn_N_m`", "`walls.friction_deg`",

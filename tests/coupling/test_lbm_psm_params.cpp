@@ -40,6 +40,7 @@ TEST(LbmPsmParams, DefaultsAreThePapers) {
   EXPECT_DOUBLE_EQ(p.nu, 1e-6);
   EXPECT_DOUBLE_EQ(p.hradius, 0.8);
   EXPECT_EQ(p.weighting, lbm::PsmWeighting::kNobleTorczynski);
+  EXPECT_EQ(p.coupling, FluidCoupling::psm);
   EXPECT_EQ(p.xbound, FluidBound::wall);
   EXPECT_DOUBLE_EQ(p.max_lattice_velocity, 0.35);
   EXPECT_EQ(p.check, 100);
@@ -51,7 +52,7 @@ TEST(LbmPsmParams, DefaultsAreThePapers) {
 // LbmPsmParams without a line here does not compile, so the round trip below covers every field.
 void expect_same(const LbmPsmParams& a, const LbmPsmParams& b) {
   const auto& [dx, nx, ny, x0, y0, rho, nu, tau, substeps, op, les, smagorinsky, hradius, umax, xbound,
-               ybound, buoyancy_g, check, weighting, precision, max_lattice_velocity] = a;
+               ybound, buoyancy_g, check, weighting, precision, max_lattice_velocity, coupling] = a;
   auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
   EXPECT_TRUE(same(dx, b.dx)) << dx << " " << b.dx;
   EXPECT_EQ(nx, b.nx);
@@ -75,6 +76,7 @@ void expect_same(const LbmPsmParams& a, const LbmPsmParams& b) {
   EXPECT_EQ(precision, b.precision);
   EXPECT_TRUE(same(max_lattice_velocity, b.max_lattice_velocity))
       << max_lattice_velocity << " " << b.max_lattice_velocity;
+  EXPECT_EQ(coupling, b.coupling);
 }
 
 std::string joined(const std::vector<std::string>& w) {
@@ -106,13 +108,14 @@ TEST(LbmPsmParams, ToArgsRoundTripsEveryField) {
   p.weighting = lbm::PsmWeighting::kLinear;
   p.precision = lbm::Precision::kFloat32;
   p.max_lattice_velocity = 0.3;
+  p.coupling = FluidCoupling::ibb;
   expect_same(parse_lbm_psm_args(to_args(p)), p);
   EXPECT_EQ(joined(to_args(p)),
             "dx 0.033333333333333333 size 1118 224 origin -0.14285714285714285 1.9999999999999939e-310 rho "
             "998.20709999999997 nu 1.0034e-06 substeps 17 collision trt les yes smagorinsky "
             "0.17000000000000001 hradius 0.84999999999999998 umax 0.5226500999012581 xbound periodic ybound "
-            "periodic buoyancy 9.8100000000000005 weighting linear check 50 vlimit 0.29999999999999999 "
-            "precision f32");
+            "periodic buoyancy 9.8100000000000005 weighting linear coupling ibb check 50 vlimit "
+            "0.29999999999999999 precision f32");
   // The other operators and tau instead of substeps.
   p.substeps = 0;
   p.tau = 0.504;
@@ -167,6 +170,9 @@ TEST(LbmPsmParams, ErrorsNameTheKeywordAndTheValue) {
             std::string::npos);
   EXPECT_NE(error_of("dx 1e-4 size 10 10 tau 0.6 substeps 3").find("exactly one"), std::string::npos);
   EXPECT_NE(error_of("size 10 10 tau 0.6").find("dx is required"), std::string::npos);
+  EXPECT_NE(error_of("dx 1e-4 size 10 10 tau 0.6 coupling imb")
+                .find("keyword coupling: needs psm or ibb, got 'imb'"),
+            std::string::npos);
 }
 
 TEST(LbmPsmParams, SubcyclingRatioFromTheTwoTimeSteps) {

@@ -93,6 +93,9 @@ class Solver {
   bool ibb_enabled() const { return static_cast<bool>(ibb_); }
   IbbField& ibb();
   const IbbField& ibb() const;
+  /// Builds the moving discs' solid nodes from the discs in the field now, without a step: after a restore,
+  /// so that the next step sees the saved step's geometry as the previous one (its refill as uninterrupted).
+  void map_ibb();
   /// True where a fixed obstacle or (this step) a moving disc covers the node.
   bool is_covered(int i, int j) const { return excluded(index(i, j)); }
 
