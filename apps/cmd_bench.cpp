@@ -115,7 +115,9 @@ void print_coupled(const std::string& case_path, const CaseGeometry& geo, const 
   const double dem_s = std::max(0.0, wall_s - fluid_s - map_s - exch_s);
   const double cells = static_cast<double>(plan.nx) * plan.ny;
   const double per_tau_c = wall_s / steps * (geo.tau_c / plan.dt_fluid);
+  const std::string coupling = plan.fix_params.coupling == FluidCoupling::ibb ? "ibb" : "psm";
   const nlohmann::json out = {{"case", case_path},
+                              {"coupling", coupling},
                               {"discs", t.n_discs},
                               {"nx", plan.nx},
                               {"ny", plan.ny},
@@ -142,12 +144,12 @@ void print_coupled(const std::string& case_path, const CaseGeometry& geo, const 
   if (as_json) {
     std::cout << out.dump() << "\n";
   } else {
-    std::cout << "bench coupled: " << t.n_discs << " discs, " << plan.nx << " x " << plan.ny << " cells, tau "
-              << plan.tau << ", " << plan.substeps << " DEM steps per fluid step, " << steps
-              << " fluid steps\n  per fluid step [ms]: total " << 1e3 * wall_s / steps << ", fluid "
-              << 1e3 * fluid_s / steps << ", mapping " << 1e3 * map_s / steps << ", exchange "
-              << 1e3 * exch_s / steps << ", DEM " << 1e3 * dem_s / steps
-              << "\n  (mapping + exchange) / fluid = " << (map_s + exch_s) / fluid_s
+    std::cout << "bench coupled (" << coupling << "): " << t.n_discs << " discs, " << plan.nx << " x "
+              << plan.ny << " cells, tau " << plan.tau << ", " << plan.substeps
+              << " DEM steps per fluid step, " << steps << " fluid steps\n  per fluid step [ms]: total "
+              << 1e3 * wall_s / steps << ", fluid " << 1e3 * fluid_s / steps << ", mapping "
+              << 1e3 * map_s / steps << ", exchange " << 1e3 * exch_s / steps << ", DEM "
+              << 1e3 * dem_s / steps << "\n  (mapping + exchange) / fluid = " << (map_s + exch_s) / fluid_s
               << "; fluid in the coupled run " << cells * steps / fluid_s / 1e6
               << " MLUPS, lbm only (same grid) " << t.mlups_before << " / " << t.mlups_after
               << " MLUPS (before / after)\n  wall time per simulated tau_c: " << per_tau_c << " s\n";

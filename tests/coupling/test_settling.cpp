@@ -54,6 +54,7 @@ struct SettlingCase {
   double t_end;             // settling time simulated [s]
   double height_dh = 30.0;  // tank height in hydrodynamic diameters
   double width_dh = 40.0;   // tank width in hydrodynamic diameters
+  std::string coupling = "psm";  // the fix's keyword coupling
 };
 
 struct Settling {
@@ -75,6 +76,7 @@ Settling settle(const SettlingCase& c) {
   s.gravity = kG;
   s.grain_density = c.density;
   s.discs = {{0.5 * s.width, s.height - 4.0 * d_h, c.radius}};
+  s.extra_fix_words = "coupling " + c.coupling;
   testing::CoupledScene scene(s);
   scene.run(0);
   const double dt_fluid = scene.fix().dt_fluid();
@@ -101,9 +103,9 @@ Settling settle(const SettlingCase& c) {
   out.cd = 2.0 * buoyant_weight / (kRhoWater * out.velocity * out.velocity * d_h);
   out.cells_per_hradius = r_h / c.dx;
   std::printf(
-      "settling: %.1f cells per r_h, tank %g x %g D_h, tau %.4f, %d substeps: U = %.5g m/s, Re = %.4g, C_D = "
+      "settling (%s): %.1f cells per r_h, tank %g x %g D_h, tau %.4f, %d substeps: U = %.5g m/s, Re = %.4g, C_D = "
       "%.4g (Dennis & Chang %.4g, %+.2f%%; Sucker & Brauer %.4g, %+.2f%%), drift %.2g, drag/weight %.4f\n",
-      out.cells_per_hradius, c.width_dh, c.height_dh, c.tau, c.substeps, out.velocity, out.re, out.cd,
+      c.coupling.c_str(), out.cells_per_hradius, c.width_dh, c.height_dh, c.tau, c.substeps, out.velocity, out.re, out.cd,
       dennis_chang_cd(out.re), 100.0 * (out.cd / dennis_chang_cd(out.re) - 1.0), sucker_brauer_cd(out.re),
       100.0 * (out.cd / sucker_brauer_cd(out.re) - 1.0), out.drift, out.drag_over_weight);
   return out;
@@ -137,6 +139,19 @@ TEST(Settling, DragKeepsItsMeasuredOffsetFromTheCylinderAtEightCellsPerHydrodyna
   RecordProperty("reynolds", std::to_string(s.re));
   RecordProperty("cd", std::to_string(s.cd));
   RecordProperty("cd_reference", std::to_string(dennis_chang_cd(s.re)));
+}
+
+// The same disc coupled by moving interpolated bounce-back discs (coupling ibb, lbmcore ibb.hpp) at 4 cells
+// per hydrodynamic radius, against Dennis & Chang and against the PSM disc of the same grid.
+TEST(Settling, IbbDiscAtFourCellsPerHydrodynamicRadiusMatchesTheCylinder) {
+  SettlingCase c = light_disc(2e-4, 10);
+  c.coupling = "ibb";
+  const Settling s = settle(c);
+  const Settling& psm = coarse_light_disc();
+  EXPECT_LT(s.drift, 0.01) << "no terminal velocity";
+  EXPECT_NEAR(s.drag_over_weight, 1.0, 0.05);
+  RecordProperty("cd_deviation_from_dennis_chang", std::to_string(s.cd / dennis_chang_cd(s.re) - 1.0));
+  RecordProperty("velocity_over_psm", std::to_string(s.velocity / psm.velocity));
 }
 
 // The same disc at 4 cells per hydrodynamic radius, DEM step halved (20 instead of 10 sub-steps).
