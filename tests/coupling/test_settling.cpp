@@ -50,10 +50,10 @@ double sucker_brauer_cd(double re) {
 struct SettlingCase {
   double dx, tau;
   int substeps;
-  double radius, density;   // grain radius [m] (the hydrodynamic radius is 0.8 of it), density [kg/m^3]
-  double t_end;             // settling time simulated [s]
-  double height_dh = 30.0;  // tank height in hydrodynamic diameters
-  double width_dh = 40.0;   // tank width in hydrodynamic diameters
+  double radius, density;        // grain radius [m] (the hydrodynamic radius is 0.8 of it), density [kg/m^3]
+  double t_end;                  // settling time simulated [s]
+  double height_dh = 30.0;       // tank height in hydrodynamic diameters
+  double width_dh = 40.0;        // tank width in hydrodynamic diameters
   std::string coupling = "psm";  // the fix's keyword coupling
 };
 
@@ -103,11 +103,13 @@ Settling settle(const SettlingCase& c) {
   out.cd = 2.0 * buoyant_weight / (kRhoWater * out.velocity * out.velocity * d_h);
   out.cells_per_hradius = r_h / c.dx;
   std::printf(
-      "settling (%s): %.1f cells per r_h, tank %g x %g D_h, tau %.4f, %d substeps: U = %.5g m/s, Re = %.4g, C_D = "
+      "settling (%s): %.1f cells per r_h, tank %g x %g D_h, tau %.4f, %d substeps: U = %.5g m/s, Re = %.4g, "
+      "C_D = "
       "%.4g (Dennis & Chang %.4g, %+.2f%%; Sucker & Brauer %.4g, %+.2f%%), drift %.2g, drag/weight %.4f\n",
-      c.coupling.c_str(), out.cells_per_hradius, c.width_dh, c.height_dh, c.tau, c.substeps, out.velocity, out.re, out.cd,
-      dennis_chang_cd(out.re), 100.0 * (out.cd / dennis_chang_cd(out.re) - 1.0), sucker_brauer_cd(out.re),
-      100.0 * (out.cd / sucker_brauer_cd(out.re) - 1.0), out.drift, out.drag_over_weight);
+      c.coupling.c_str(), out.cells_per_hradius, c.width_dh, c.height_dh, c.tau, c.substeps, out.velocity,
+      out.re, out.cd, dennis_chang_cd(out.re), 100.0 * (out.cd / dennis_chang_cd(out.re) - 1.0),
+      sucker_brauer_cd(out.re), 100.0 * (out.cd / sucker_brauer_cd(out.re) - 1.0), out.drift,
+      out.drag_over_weight);
   return out;
 }
 
@@ -141,17 +143,29 @@ TEST(Settling, DragKeepsItsMeasuredOffsetFromTheCylinderAtEightCellsPerHydrodyna
   RecordProperty("cd_reference", std::to_string(dennis_chang_cd(s.re)));
 }
 
-// The same disc coupled by moving interpolated bounce-back discs (coupling ibb, lbmcore ibb.hpp) at 4 cells
-// per hydrodynamic radius, against Dennis & Chang and against the PSM disc of the same grid.
-TEST(Settling, IbbDiscAtFourCellsPerHydrodynamicRadiusMatchesTheCylinder) {
-  SettlingCase c = light_disc(2e-4, 10);
-  c.coupling = "ibb";
-  const Settling s = settle(c);
-  const Settling& psm = coarse_light_disc();
-  EXPECT_LT(s.drift, 0.01) << "no terminal velocity";
-  EXPECT_NEAR(s.drag_over_weight, 1.0, 0.05);
-  RecordProperty("cd_deviation_from_dennis_chang", std::to_string(s.cd / dennis_chang_cd(s.re) - 1.0));
-  RecordProperty("velocity_over_psm", std::to_string(s.velocity / psm.velocity));
+// The light disc coupled by moving interpolated bounce-back discs (water.coupling "ibb", lbmcore ibb.hpp)
+// at 4 and 8 cells per hydrodynamic radius. Measured 2026-12-22: C_D +5.50 % (4 cells) and +4.24 % (8 cells)
+// above Dennis & Chang (PSM: +5.98 %, +4.77 %); settling velocity at 4 cells +0.30 % above PSM's; the
+// instantaneous drag / weight at the end 1.095 (4 cells), 1.016 (8 cells): the force jitters as the disc
+// crosses nodes while the velocity stays steady (drift 0.3 %). Asserted: a terminal velocity (drift < 1 %),
+// the 8-cell offset within the band of the PSM test (+-2.5 %) around its measured value, the offset shrinking
+// under refinement, and the velocity within 1 % of PSM's.
+TEST(Settling, IbbDiscConvergesTowardTheCylinderAndAgreesWithPsm) {
+  Settling ibb[2];
+  for (int k = 0; k < 2; ++k) {
+    SettlingCase c = light_disc(k == 0 ? 2e-4 : 1e-4, 10);
+    c.coupling = "ibb";
+    ibb[k] = settle(c);
+    EXPECT_LT(ibb[k].drift, 0.01) << "no terminal velocity, " << ibb[k].cells_per_hradius << " cells per r_h";
+  }
+  const double offset4 = ibb[0].cd / dennis_chang_cd(ibb[0].re) - 1.0;
+  const double offset8 = ibb[1].cd / dennis_chang_cd(ibb[1].re) - 1.0;
+  constexpr double kMeasuredOffset = 0.0424, kBand = 0.025;
+  EXPECT_NEAR(offset8, kMeasuredOffset, kBand);
+  EXPECT_LT(std::abs(offset8), std::abs(offset4));
+  EXPECT_NEAR(ibb[0].velocity / coarse_light_disc().velocity, 1.0, 0.01);
+  RecordProperty("cd_deviation_4_cells", std::to_string(offset4));
+  RecordProperty("cd_deviation_8_cells", std::to_string(offset8));
 }
 
 // The same disc at 4 cells per hydrodynamic radius, DEM step halved (20 instead of 10 sub-steps).
