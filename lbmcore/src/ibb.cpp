@@ -71,33 +71,57 @@ void IbbField::finalize(const std::vector<std::int32_t>& blocked) {
       }
     }
   }
-  // Cut links: fluid node x_f = x_b - c_p next to solid node x_b, wall at x_f + q c_p with q the smaller root
-  // in (0, 1] of |x_f + q c_p - X|^2 = r^2 (x_f lies outside every disc, x_b inside its owner's).
-  for (const std::uint32_t b : solid_nodes_) {
-    const int bi = static_cast<int>(b % nx_), bj = static_cast<int>(b / nx_);
-    const std::int32_t p_owner = owner_[b];
-    const Particle& s = state_[static_cast<std::size_t>(p_owner)];
-    for (int p = 1; p < kQ; ++p) {
-      const int fi = wrap(bi - kCx[p], nx_, periodic_x_), fj = wrap(bj - kCy[p], ny_, periodic_y_);
-      if (fi < 0 || fj < 0) continue;
-      const std::size_t f = static_cast<std::size_t>(fj) * nx_ + fi;
-      if (owner_[f] >= 0 || blocked[f] >= 0) continue;
-      double dx, dy;
-      arm(p_owner, fi + 0.5, fj + 0.5, dx, dy);
-      const double a = kCx[p] * kCx[p] + kCy[p] * kCy[p];
-      const double bq = 2.0 * (dx * kCx[p] + dy * kCy[p]);
-      const double c = dx * dx + dy * dy - s.r * s.r;
-      const double disc = std::max(0.0, bq * bq - 4.0 * a * c);
-      const double q = std::clamp((-bq - std::sqrt(disc)) / (2.0 * a), 1e-6, 1.0);
-      links_.push_back({static_cast<std::uint32_t>(f), p_owner, static_cast<std::int8_t>(p), q});
-    }
+  // Cut links, grouped by fluid node: every node of a disc's box (which holds the disc's solid nodes and
+  // their neighbours) is visited once (stamp_), and a fluid node gets a link for each solid neighbour x_b =
+  // x_f + c_p, the wall at x_f + q c_p with q the smaller root in (0, 1] of |x_f + q c_p - X|^2 = r^2 (x_f
+  // lies outside every disc, x_b inside its owner's). No sort: the kernel needs the links per node, not in
+  // grid order.
+  if (stamp_.size() != n) stamp_.assign(n, 0);
+  if (++epoch_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    epoch_ = 1;
   }
-  std::sort(links_.begin(), links_.end(),
-            [](const Link& x, const Link& y) { return x.fluid != y.fluid ? x.fluid < y.fluid : x.p < y.p; });
-  for (std::size_t k = 0; k < links_.size(); ++k) {
-    if (k == 0 || links_[k].fluid != links_[k - 1].fluid) {
-      boundary_nodes_.push_back(links_[k].fluid);
-      link_start_.push_back(static_cast<std::uint32_t>(k));
+  for (const std::int32_t disc : order_) {
+    const Particle& s = state_[static_cast<std::size_t>(disc)];
+    const int i0 = static_cast<int>(std::floor(s.cx - s.r)) - 1,
+              i1 = static_cast<int>(std::ceil(s.cx + s.r)) + 1;
+    const int j0 = static_cast<int>(std::floor(s.cy - s.r)) - 1,
+              j1 = static_cast<int>(std::ceil(s.cy + s.r)) + 1;
+    for (int j = j0; j <= j1; ++j) {
+      const int fj = wrap(j, ny_, periodic_y_);
+      if (fj < 0) continue;
+      for (int i = i0; i <= i1; ++i) {
+        const int fi = wrap(i, nx_, periodic_x_);
+        if (fi < 0) continue;
+        const std::size_t f = static_cast<std::size_t>(fj) * nx_ + fi;
+        if (stamp_[f] == epoch_ || owner_[f] >= 0 || blocked[f] >= 0) continue;
+        // A node with a solid neighbour of this disc lies within r + sqrt(2) of its centre; one near another
+        // disc only is found from that disc's box.
+        double ex, ey;
+        arm(disc, fi + 0.5, fj + 0.5, ex, ey);
+        if (ex * ex + ey * ey > (s.r + 1.5) * (s.r + 1.5)) continue;
+        stamp_[f] = epoch_;
+        const std::size_t first = links_.size();
+        for (int p = 1; p < kQ; ++p) {
+          const int bi = wrap(fi + kCx[p], nx_, periodic_x_), bj = wrap(fj + kCy[p], ny_, periodic_y_);
+          if (bi < 0 || bj < 0) continue;
+          const std::int32_t owner = owner_[static_cast<std::size_t>(bj) * nx_ + bi];
+          if (owner < 0) continue;
+          const double r = state_[static_cast<std::size_t>(owner)].r;
+          double dx, dy;
+          arm(owner, fi + 0.5, fj + 0.5, dx, dy);
+          const double a = kCx[p] * kCx[p] + kCy[p] * kCy[p];
+          const double bq = 2.0 * (dx * kCx[p] + dy * kCy[p]);
+          const double c = dx * dx + dy * dy - r * r;
+          const double root = std::max(0.0, bq * bq - 4.0 * a * c);
+          const double q = std::clamp((-bq - std::sqrt(root)) / (2.0 * a), 1e-6, 1.0);
+          links_.push_back({static_cast<std::uint32_t>(f), owner, static_cast<std::int8_t>(p), q});
+        }
+        if (links_.size() > first) {
+          boundary_nodes_.push_back(static_cast<std::uint32_t>(f));
+          link_start_.push_back(static_cast<std::uint32_t>(first));
+        }
+      }
     }
   }
   link_start_.push_back(static_cast<std::uint32_t>(links_.size()));

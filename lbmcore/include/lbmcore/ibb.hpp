@@ -72,7 +72,8 @@ class IbbField {
   std::int32_t previous_owner(std::size_t idx) const { return previous_owner_[idx]; }
   const std::vector<std::uint32_t>& solid_nodes() const { return solid_nodes_; }
   const std::vector<std::uint32_t>& previous_solid_nodes() const { return previous_solid_nodes_; }
-  /// Cut links sorted by fluid node; boundary_nodes()[k] owns links [link_start()[k], link_start()[k+1]).
+  /// Cut links grouped by fluid node (in direction order within a node); boundary_nodes()[k] owns links
+  /// [link_start()[k], link_start()[k+1]).
   const std::vector<Link>& links() const { return links_; }
   const std::vector<std::uint32_t>& boundary_nodes() const { return boundary_nodes_; }
   const std::vector<std::uint32_t>& link_start() const { return link_start_; }
@@ -115,6 +116,8 @@ class IbbField {
   std::vector<std::uint32_t> solid_nodes_, previous_solid_nodes_;
   std::vector<Link> links_;
   std::vector<std::uint32_t> boundary_nodes_, link_start_;
+  std::vector<std::uint32_t> stamp_;  // nx * ny: == epoch_ where finalize() visited the node this step
+  std::uint32_t epoch_ = 0;
   std::vector<ParticleLoad> loads_;
   Exchange exchange_;
 };
