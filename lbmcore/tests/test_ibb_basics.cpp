@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "lbmcore/errors.hpp"
 #include "test_helpers.hpp"
@@ -119,4 +120,36 @@ TEST(Ibb, SpinningDiscFeelsARetardingTorqueAndNoNetForce) {
   std::printf("[ibb spin] torque %.4e, force (%.2e, %.2e)\n", l.torque, l.fx, l.fy);
   EXPECT_LT(l.torque, 0.0);
   EXPECT_LT(std::hypot(l.fx, l.fy), 1e-3 * std::fabs(l.torque) / 6.3);
+}
+
+TEST(Ibb, CheckpointAndMapIbbResumeBitIdentically) {
+  // A run checkpointed after step 30 and resumed (load_checkpoint, enable_ibb, the discs of step 30,
+  // map_ibb) continues as the uninterrupted run: the same loads and momentum, bit for bit, through node
+  // covering and refilling.
+  const auto disc_at = [](lbm::IbbField& field, int step) {
+    field.clear();
+    field.add_disc(0, 10.3 + 0.11 * step, 12.1 + 0.04 * step, 4.2, 0.11, 0.04, 0.003);
+  };
+  const std::string path = ::testing::TempDir() + "ibb_resume.ckpt";
+  lbm::Solver a(periodic_box(40, 32, lbm::Operator::kMrt, 0.55));
+  auto& fa = a.enable_ibb();
+  for (int n = 0; n < 30; ++n) disc_at(fa, n), a.step();
+  a.save_checkpoint(path);
+  lbm::Solver b = lbm::Solver::load_checkpoint(path);
+  auto& fb = b.enable_ibb();
+  disc_at(fb, 29);
+  b.map_ibb();
+  long refilled = 0;
+  for (int n = 30; n < 60; ++n) {
+    disc_at(fa, n);
+    a.step();
+    disc_at(fb, n);
+    b.step();
+    refilled += fa.exchange().refilled_nodes;
+    ASSERT_EQ(fa.loads()[0].fx, fb.loads()[0].fx) << "step " << n;
+    ASSERT_EQ(fa.loads()[0].torque, fb.loads()[0].torque) << "step " << n;
+    ASSERT_EQ(a.total_momentum()[0], b.total_momentum()[0]) << "step " << n;
+  }
+  EXPECT_GT(refilled, 0);
+  std::remove(path.c_str());
 }
