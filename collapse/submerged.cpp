@@ -131,7 +131,8 @@ WetSample measure_wet(const WetContext& ctx, LammpsSession& lmp, const GrainStat
 
 namespace {
 
-/// The lattice's velocity field (lattice units, row-major j * nx + i) and PSM solid fraction.
+/// The lattice's velocity field (lattice units, row-major j * nx + i) and solid fraction (PSM's, or 1 on the
+/// nodes of the moving interpolated bounce-back discs).
 struct LatticeFields {
   int nx = 0, ny = 0;
   std::vector<double> rho, ux, uy, solid;
@@ -141,7 +142,14 @@ LatticeFields lattice_fields(const lbm::Solver& solver) {
   f.nx = solver.nx();
   f.ny = solver.ny();
   solver.fields(f.rho, f.ux, f.uy);
-  f.solid = solver.psm().solid_fraction();
+  if (solver.psm_enabled()) {
+    f.solid = solver.psm().solid_fraction();
+  } else {
+    f.solid.assign(static_cast<std::size_t>(f.nx) * f.ny, 0.0);
+    for (int j = 0; j < f.ny; ++j)
+      for (int i = 0; i < f.nx; ++i)
+        if (solver.is_covered(i, j)) f.solid[static_cast<std::size_t>(j) * f.nx + i] = 1.0;
+  }
   return f;
 }
 

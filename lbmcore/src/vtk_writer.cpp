@@ -46,7 +46,8 @@ void write_vti(const std::string& path, const Solver& s, const Units* units) {
     v.data[3 * k] = ux[k] * vel;
     v.data[3 * k + 1] = uy[k] * vel;
     w[k] *= inv_t;
-    solid.data[k] = s.is_solid(static_cast<int>(k % nx), static_cast<int>(k / nx)) ? 1.0 : 0.0;
+    solid.data[k] =
+        s.is_covered(static_cast<int>(k % nx), static_cast<int>(k / nx)) ? 1.0 : 0.0;  // ibb discs too
   }
   arrays.push_back(std::move(p));
   arrays.push_back(std::move(v));

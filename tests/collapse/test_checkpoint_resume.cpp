@@ -41,6 +41,13 @@ const char* kWet = R"({"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "water
   "water": {"dx_m": 4e-4, "les": "smagorinsky", "target_lattice_velocity": 0.1, "rest_tau_c": 0.2,
             "vti_times_tau_c": [1.25]},
   "output": {"checkpoint_interval_tau_c": 0.5}})";
+// The same under the second coupling (water.coupling "ibb"): the fix restores the moving discs' solid nodes
+// of the saved step (Solver::map_ibb), so that the refill after the resume is the uninterrupted run's.
+const char* kWetIbb = R"({"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "water", "seed": 7,
+  "t_end_tau_c": 1.5, "grains": {"scale": 4.0},
+  "water": {"dx_m": 4e-4, "les": "smagorinsky", "target_lattice_velocity": 0.1, "rest_tau_c": 0.2,
+            "vti_times_tau_c": [1.25], "coupling": "ibb"},
+  "output": {"checkpoint_interval_tau_c": 0.5}})";
 
 class TempDir {
  public:
@@ -209,6 +216,11 @@ TEST(CheckpointResume, FileColumnWithThePaperCodeLawResumesBitIdentically) {
 TEST(CheckpointResume, SubmergedRunKilledAfterACheckpointResumesBitIdentically) {
   TempDir dir;
   expect_resume_is_bit_identical(dir, "wet", kWet, 1.0, {"fluid_t001.250.vti"});
+}
+
+TEST(CheckpointResume, SubmergedIbbRunKilledAfterACheckpointResumesBitIdentically) {
+  TempDir dir;
+  expect_resume_is_bit_identical(dir, "wet-ibb", kWetIbb, 1.0, {"fluid_t001.250.vti"});
 }
 
 // A checkpoint that does not belong to the case, or to this code, is bad input (exit 2, the mismatch named,
