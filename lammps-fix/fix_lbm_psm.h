@@ -47,8 +47,8 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   };
   /// Wall time spent in each part of the coupled step since the fix was created.
   struct Timers {
-    double mapping_s = 0.0;   // PsmField::clear + add_disc + finalize
-    double fluid_s = 0.0;     // Solver::step
+    double mapping_s = 0.0;   // PsmField::clear + add_disc + finalize (ibb: clear + add_disc only)
+    double fluid_s = 0.0;     // Solver::step (ibb: with its solid nodes, cut links and refill)
     double exchange_s = 0.0;  // loads to tags, and adding them to the atoms every DEM step
     long fluid_steps = 0;
   };
