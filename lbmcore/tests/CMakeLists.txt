@@ -16,12 +16,14 @@ lbmcore_test(lbmcore_unit_tests quick
   test_io.cpp
   test_benchmark.cpp
   test_precision.cpp
-  test_streaming.cpp)
+  test_streaming.cpp
+  test_ibb_basics.cpp)
 lbmcore_test(lbmcore_validation_tests validation
   test_channel_flows.cpp
   test_taylor_green.cpp
   test_conservation.cpp
   test_psm.cpp
+  test_ibb.cpp
   test_schaefer_turek.cpp
   test_stability.cpp
   test_precision_validation.cpp)
