@@ -12,6 +12,13 @@
 // decides it. Hence 6 seeds (5 degrees of freedom; fixed before the 6-seed run was seen), and every one of
 // the 6 pairs must also hold on its own. The ranges are printed, not asserted. The paper: peak KE 30-40%
 // lower submerged and at ~3 tau_c instead of ~tau_c.
+// Drag, not buoyancy alone: buoyancy by itself scales the weight by 1 - rho_w/rho_s (0.623), and with it the
+// KE peak over the dry E_0; the drag must take the submerged peak below that buoyant share of the dry peak,
+// by more than the spread. Why this was added (issue 20, broken variants): with the fluid's drag removed and
+// the buoyancy kept, the criteria above all held but one per-seed time (KE peak 0.0133 +- 0.0020 against a
+// buoyancy-only expectation of 0.623 x 0.0207 = 0.0129); with it, the variant fails (margin -0.0004 against
+// the spread 0.0027) and the real coupling (0.0062 +- 0.0013) passes (margin 0.0066, 2.5 spreads). The
+// threshold is the analytic share, nothing fitted.
 #include <gtest/gtest.h>
 #include <mpi.h>
 #include <stdlib.h>
@@ -48,13 +55,17 @@ nlohmann::json run_in_temp_dir(const CaseSpec& spec, const std::string& prefix) 
   return m;
 }
 
-Peak run_case(const std::string& fluid, unsigned seed) {
+nlohmann::json case_json(const std::string& fluid, unsigned seed) {
   nlohmann::json c = {{"volume_cm3", 10000}, {"aspect_ratio", 0.2}, {"fluid", fluid},
                       {"seed", seed},        {"t_end_tau_c", 5},    {"grains", {{"scale", 4.0}}}};
   // The water of examples/small_wet.json (4 cells per mean grain diameter, LES, lattice velocity 0.1).
   if (fluid == "water")
     c["water"] = {{"dx_m", 4e-4}, {"les", "smagorinsky"}, {"target_lattice_velocity", 0.1}};
-  const nlohmann::json m = run_in_temp_dir(resolve_case(c), "runout-wetdry");
+  return c;
+}
+
+Peak run_case(const std::string& fluid, unsigned seed) {
+  const nlohmann::json m = run_in_temp_dir(resolve_case(case_json(fluid, seed)), "runout-wetdry");
   const Peak p{m.at("ke_peak_norm").at("value").get<double>(),
                m.at("t_ke_peak_tau_c").at("value").get<double>()};
   std::printf("wet/dry: %s seed %u: KE peak %.5f E_0 at %.2f tau_c\n", fluid.c_str(), seed, p.ke, p.t);
@@ -74,6 +85,8 @@ double sd(const std::vector<double>& v) {  // sample standard deviation
 }
 
 TEST(SmallSubmergedCollapse, KineticEnergyPeakIsLaterAndLowerThanTheDryTwinsBeyondTheSeedSpread) {
+  const CaseSpec wet_spec = resolve_case(case_json("water", 1));
+  const double buoyant_share = 1.0 - wet_spec.water.density / wet_spec.grains.density;  // the case's
   std::vector<double> ke_wet, ke_dry, t_wet, t_dry;
   for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
     const Peak wet = run_case("water", seed), dry = run_case("none", seed);
@@ -90,6 +103,8 @@ TEST(SmallSubmergedCollapse, KineticEnergyPeakIsLaterAndLowerThanTheDryTwinsBeyo
       mean(ke_wet), sd(ke_wet), mean(ke_dry), sd(ke_dry), range(ke_wet), range(ke_dry), mean(t_wet),
       sd(t_wet), mean(t_dry), sd(t_dry), range(t_wet), range(t_dry));
   EXPECT_GT(mean(ke_dry) - mean(ke_wet), ke_spread);
+  EXPECT_GT(buoyant_share * mean(ke_dry) - mean(ke_wet), ke_spread)
+      << "the drag must lower the KE peak below the buoyant share of the dry one";
   EXPECT_GT(mean(t_wet) - mean(t_dry), t_spread);
   for (std::size_t k = 0; k < t_wet.size(); ++k) {
     EXPECT_LT(ke_wet[k], ke_dry[k]) << "seed " << k + 1;
