@@ -56,6 +56,22 @@ void add_required(std::vector<Param>& t) {
                        "simulated time after gate removal (the run may stop earlier when settled)"));
 }
 
+/// The model preset (issue 16): one field that sets a consistent group of the fields below.
+void add_model(std::vector<Param>& t) {
+  t.push_back(
+      param("model", ParamKind::choice, "physical")
+          .one_of({"physical", "paper_code"})
+          .doc("", "[ours] physical; [authors' code] paper_code",
+               "\"physical\": the defaults below (left out of the resolved case and the run id). "
+               "\"paper_code\": the authors' code as it ran, as defaults for the fields a case does not "
+               "set: contact.model paper_code, contact.rotation suppressed and, submerged, "
+               "water.buoyancy false, water.coupling ibb, water.hydrodynamic_radius_factor 0.85, "
+               "water.les none, water.tank paper, water.rest_tau_c 0 (their collapse starts from the "
+               "column as placed); the resolved case lists each of them. Their time steps (dx = r_min / 5, "
+               "tau 0.504, the DEM step by their rule) are the derived defaults already (docs/CASE.md, "
+               "\"Model presets\")"));
+}
+
 /// Grain sizes and density.
 void add_grains(std::vector<Param>& t) {
   t.push_back(param("grains.r_min_m", ParamKind::number, 0.5e-3)
@@ -446,8 +462,9 @@ void add_measure(std::vector<Param>& t) {
 const ParamTable& case_table() {
   static const ParamTable table = [] {
     std::vector<Param> t;
-    for (const auto add : {add_required, add_grains, add_contact, add_walls, add_dem, add_deposition,
-                           add_column, add_domain, add_water, add_output, add_stop, add_measure})
+    for (const auto add :
+         {add_required, add_model, add_grains, add_contact, add_walls, add_dem, add_deposition, add_column,
+          add_domain, add_water, add_output, add_stop, add_measure})
       add(t);
     return ParamTable("case", "unknown key (see `runout case-doc` for the parameters)", std::move(t));
   }();
@@ -565,11 +582,57 @@ void resolve_column(const ResolvedInput& in, const json& input, json& resolved) 
   }
 }
 
+/// The fields `model` "paper_code" sets where the case leaves them out (the authors' code, docs/CASE.md
+/// "Model presets"); the water group's only for a submerged case.
+struct PresetField {
+  const char* path;
+  json value;
+};
+const std::vector<PresetField>& paper_code_preset() {
+  static const std::vector<PresetField> fields = {
+      {"contact.model", "paper_code"},
+      {"contact.rotation",
+       "suppressed"},  // closer to their run-out than LAMMPS's contact torque (docs/CASE.md)
+      {"water.buoyancy", false},
+      {"water.coupling", "ibb"},
+      {"water.hydrodynamic_radius_factor", 0.85},
+      {"water.les", "none"},
+      {"water.tank", "paper"},
+      {"water.rest_tau_c", 0.0},
+  };
+  return fields;
+}
+
+/// The input with the model preset's fields filled in where the case does not set them; a field the case
+/// sets keeps its value (a study can vary one piece of the preset).
+json with_model_preset(const json& input) {
+  const json* model = find_path(input, "model");
+  if (!model || *model != "paper_code") return input;
+  json out = input;
+  const json* fluid = find_path(input, "fluid");
+  const bool wet = fluid && *fluid == "water";
+  for (const PresetField& f : paper_code_preset()) {
+    const std::string path = f.path;
+    if (find_path(input, path)) continue;
+    const auto dot = path.find('.');
+    const std::string group = path.substr(0, dot), key = path.substr(dot + 1);
+    if (group == "water" && !wet) continue;
+    if (!out.contains(group) || !out[group].is_object()) {
+      if (out.contains(group)) continue;  // not an object: the table names the bad value
+      out[group] = json::object();
+    }
+    out[group][key] = f.value;
+  }
+  return out;
+}
+
 }  // namespace
 
-nlohmann::json resolve_case_json(const nlohmann::json& input) {
+nlohmann::json resolve_case_json(const nlohmann::json& raw_input) {
+  const json input = with_model_preset(raw_input);
   const ResolvedInput in = case_table().resolve(input);
   json resolved = in.values;
+  if (resolved["model"] == case_table().default_of("model")) resolved.erase("model");
 
   // Cross-field rules.
   const double r_min = resolved["grains"]["r_min_m"], r_max = resolved["grains"]["r_max_m"];

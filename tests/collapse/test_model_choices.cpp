@@ -218,4 +218,67 @@ TEST(ModelChoices, ClippedRestitutionOfTheAuthorsDamping) {
 }
 
 }  // namespace
+// model "paper_code" (the preset): every field it sets reaches the resolved case (listed there, a fixed
+// point), the fix and the LAMMPS commands; a field the case sets itself keeps the case's value (a study can
+// vary one piece); a dry case takes the contact part only; "physical" (the default) changes nothing; a bad
+// value is refused by name.
+TEST(ModelChoices, PaperCodePresetSetsItsGroupAndTheCaseCanOverrideAPiece) {
+  json wet = minimal("water");
+  wet["model"] = "paper_code";
+  const json r = resolve_case_json(wet);
+  EXPECT_EQ(r["model"], "paper_code");
+  EXPECT_EQ(r["contact"]["model"], "paper_code");
+  EXPECT_EQ(r["contact"]["rotation"], "suppressed");
+  EXPECT_EQ(r["water"]["buoyancy"], false);
+  EXPECT_EQ(r["water"]["coupling"], "ibb");
+  EXPECT_EQ(r["water"]["hydrodynamic_radius_factor"], 0.85);
+  EXPECT_EQ(r["water"]["les"], "none");
+  EXPECT_EQ(r["water"]["tank"], "paper");
+  EXPECT_EQ(r["water"]["rest_tau_c"], 0.0);
+  EXPECT_EQ(resolve_case_json(r), r);
+  // The same case written out field by field is the same run, except for the label `model` itself.
+  json by_hand = minimal("water");
+  by_hand["contact"] = {{"model", "paper_code"}, {"rotation", "suppressed"}};
+  by_hand["water"] = {{"buoyancy", false}, {"coupling", "ibb"}, {"hydrodynamic_radius_factor", 0.85},
+                      {"les", "none"},     {"tank", "paper"},   {"rest_tau_c", 0.0}};
+  json labelled = resolve_case_json(by_hand);
+  labelled["model"] = "paper_code";
+  EXPECT_EQ(labelled, r);
+  // Read: the fix gets ibb at 0.85 R without buoyancy; LAMMPS the authors' law without spin.
+  const CaseSpec spec = case_from_resolved(r);
+  const FluidPlan plan = plan_fluid(spec, case_geometry(spec), derive_dem(spec));
+  EXPECT_NE(plan.fix_command.find(" coupling ibb"), std::string::npos) << plan.fix_command;
+  EXPECT_NE(plan.fix_command.find(" buoyancy 0 "), std::string::npos) << plan.fix_command;
+  EXPECT_NE(plan.fix_command.find(" hradius 0.84999999999999998"), std::string::npos) << plan.fix_command;
+  EXPECT_NE(pair_words(spec).find("damping velocity limit_damping"), std::string::npos);
+  const DemParameters dem = derive_dem(spec);
+  EXPECT_EQ(dynamics_commands(dem.skin, dem.dt, dem.rotation).at(3), "fix integrate all nve");
+
+  // A piece set by the case wins: the preset with PSM and buoyancy.
+  json partial = wet;
+  partial["water"] = {{"coupling", "psm"}, {"buoyancy", true}};
+  const json rp = resolve_case_json(partial);
+  EXPECT_FALSE(rp["water"].contains("coupling"));  // psm, the default: left out as always
+  EXPECT_FALSE(rp["water"].contains("buoyancy"));
+  EXPECT_EQ(rp["water"]["tank"], "paper");
+  EXPECT_EQ(rp["contact"]["model"], "paper_code");
+
+  // Dry: the contact part only (a dry case has no water group).
+  json dry = minimal();
+  dry["model"] = "paper_code";
+  const json rd = resolve_case_json(dry);
+  EXPECT_FALSE(rd.contains("water"));
+  EXPECT_EQ(rd["contact"]["model"], "paper_code");
+  EXPECT_EQ(rd["contact"]["rotation"], "suppressed");
+
+  // physical, the default, written out or not: the same resolved case and run id as before.
+  json physical = minimal("water");
+  physical["model"] = "physical";
+  EXPECT_EQ(resolve_case_json(physical), resolve_case_json(minimal("water")));
+
+  json bad = minimal("water");
+  bad["model"] = "paper";
+  EXPECT_EQ(input_error(bad), std::make_pair(std::string("model"), std::string("\"paper\"")));
+}
+
 }  // namespace runout
