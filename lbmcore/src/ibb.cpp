@@ -25,7 +25,13 @@ void IbbField::add_disc(int particle, double cx, double cy, double r, double vx,
   if (!(r > 0.0)) throw ParameterError("IbbField::add_disc: radius " + std::to_string(r) + " must be > 0");
   const auto p = static_cast<std::size_t>(particle);
   if (state_.size() <= p) state_.resize(p + 1);
-  state_[p] = {cx, cy, r, vx, vy, omega};
+  Particle& s = state_[p];
+  s.cx = cx;
+  s.cy = cy;
+  s.vx = vx;
+  s.vy = vy;
+  s.omega = omega;
+  s.r = r;
   order_.push_back(particle);
   finalized_ = false;
 }

@@ -90,22 +90,16 @@ class IbbField {
 
   /// Lever arm from particle p's centre to point (x, y), minimum image on periodic axes.
   void arm(std::int32_t p, double x, double y, double& rx, double& ry) const {
-    const Particle& s = state_[static_cast<std::size_t>(p)];
-    rx = x - s.cx;
-    ry = y - s.cy;
-    if (periodic_x_) rx -= nx_ * std::round(rx / nx_);
-    if (periodic_y_) ry -= ny_ * std::round(ry / ny_);
+    lever_arm(state_[static_cast<std::size_t>(p)], x, y, nx_, ny_, periodic_x_, periodic_y_, rx, ry);
   }
   /// Rigid-body velocity v + omega x r of particle p at lever arm (rx, ry).
   void rigid_velocity(std::int32_t p, double rx, double ry, double& ux, double& uy) const {
-    const Particle& s = state_[static_cast<std::size_t>(p)];
-    ux = s.vx - s.omega * ry;
-    uy = s.vy + s.omega * rx;
+    surface_velocity(state_[static_cast<std::size_t>(p)], rx, ry, ux, uy);
   }
 
  private:
-  struct Particle {
-    double cx = 0.0, cy = 0.0, r = 0.0, vx = 0.0, vy = 0.0, omega = 0.0;
+  struct Particle : RigidDisc {
+    double r = 0.0;  // covered radius (cells)
   };
   int nx_, ny_;
   bool periodic_x_, periodic_y_;

@@ -18,6 +18,7 @@
 
 #include "lbmcore/aligned_allocator.hpp"
 #include "lbmcore/disc_coverage.hpp"
+#include "lbmcore/rigid_disc.hpp"
 
 namespace runout::lbm {
 
@@ -167,9 +168,7 @@ class PsmField {
   void end_loads();
 
  private:
-  struct Particle {
-    double cx = 0.0, cy = 0.0, vx = 0.0, vy = 0.0, omega = 0.0;
-  };
+  using Particle = RigidDisc;
   struct Disc {
     std::int32_t particle;
     DiscRaster raster;
@@ -185,17 +184,12 @@ class PsmField {
   void require_finalized(const char* what) const;
   /// Lever arm from particle p's centre to the centre of cell (i, j), minimum image on periodic axes.
   void arm(std::int32_t p, int i, int j, double& rx, double& ry) const {
-    const Particle& s = state_[static_cast<std::size_t>(p)];
-    rx = i + 0.5 - s.cx;
-    ry = j + 0.5 - s.cy;
-    if (periodic_x_) rx -= nx_ * std::round(rx / nx_);
-    if (periodic_y_) ry -= ny_ * std::round(ry / ny_);
+    lever_arm(state_[static_cast<std::size_t>(p)], i + 0.5, j + 0.5, nx_, ny_, periodic_x_, periodic_y_, rx,
+              ry);
   }
   /// Rigid-body velocity v + omega x r of particle p at lever arm (rx, ry).
   void rigid_velocity(std::int32_t p, double rx, double ry, double& ux, double& uy) const {
-    const Particle& s = state_[static_cast<std::size_t>(p)];
-    ux = s.vx - s.omega * ry;
-    uy = s.vy + s.omega * rx;
+    surface_velocity(state_[static_cast<std::size_t>(p)], rx, ry, ux, uy);
   }
 
   int nx_, ny_;
