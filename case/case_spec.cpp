@@ -56,20 +56,49 @@ void add_required(std::vector<Param>& t) {
                        "simulated time after gate removal (the run may stop earlier when settled)"));
 }
 
+/// The fields `model` "paper_code" sets where the case leaves them out (the authors' code, docs/CASE.md
+/// "Model presets"); the water group's only for a submerged case.
+struct PresetField {
+  const char* path;
+  json value;
+};
+const std::vector<PresetField>& paper_code_preset() {
+  static const std::vector<PresetField> fields = {
+      {"contact.model", "paper_code"},
+      {"contact.rotation",
+       "suppressed"},  // closer to their run-out than LAMMPS's contact torque (docs/CASE.md)
+      {"water.buoyancy", false},
+      {"water.coupling", "ibb"},
+      {"water.hydrodynamic_radius_factor", 0.85},
+      {"water.les", "none"},
+      {"water.tank", "paper"},
+      {"water.rest_tau_c", 0.0},
+  };
+  return fields;
+}
+
+/// The preset's fields as the table's text: "contact.model paper_code, ..., water.rest_tau_c 0".
+std::string preset_text(const std::vector<PresetField>& fields) {
+  std::string text;
+  for (const PresetField& f : fields) {
+    if (!text.empty()) text += ", ";
+    text += std::string(f.path) + " " + (f.value.is_string() ? f.value.get<std::string>() : f.value.dump());
+  }
+  return text;
+}
+
 /// The model preset (issue 16): one field that sets a consistent group of the fields below.
 void add_model(std::vector<Param>& t) {
-  t.push_back(
-      param("model", ParamKind::choice, "physical")
-          .one_of({"physical", "paper_code"})
-          .doc("", "[ours] physical; [authors' code] paper_code",
-               "\"physical\": the defaults below (left out of the resolved case and the run id). "
-               "\"paper_code\": the authors' code as it ran, as defaults for the fields a case does not "
-               "set: contact.model paper_code, contact.rotation suppressed and, submerged, "
-               "water.buoyancy false, water.coupling ibb, water.hydrodynamic_radius_factor 0.85, "
-               "water.les none, water.tank paper, water.rest_tau_c 0 (their collapse starts from the "
-               "column as placed); the resolved case lists each of them. Their time steps (dx = r_min / 5, "
-               "tau 0.504, the DEM step by their rule) are the derived defaults already (docs/CASE.md, "
-               "\"Model presets\")"));
+  t.push_back(param("model", ParamKind::choice, "physical")
+                  .one_of({"physical", "paper_code"})
+                  .doc("", "[ours] physical; [authors' code] paper_code",
+                       "\"physical\": the defaults below (left out of the resolved case and the run id). "
+                       "\"paper_code\": the authors' code as it ran, as defaults for the fields a case does "
+                       "not set: " +
+                           preset_text(paper_code_preset()) +
+                           " (the water.* ones in a submerged case); the resolved case lists each of them. "
+                           "Their time steps (dx = r_min / 5, tau 0.504, the DEM step by their rule) are the "
+                           "derived defaults already (docs/CASE.md, \"Model presets\")"));
 }
 
 /// Grain sizes and density.
@@ -582,25 +611,25 @@ void resolve_column(const ResolvedInput& in, const json& input, json& resolved) 
   }
 }
 
-/// The fields `model` "paper_code" sets where the case leaves them out (the authors' code, docs/CASE.md
-/// "Model presets"); the water group's only for a submerged case.
-struct PresetField {
-  const char* path;
-  json value;
-};
-const std::vector<PresetField>& paper_code_preset() {
-  static const std::vector<PresetField> fields = {
-      {"contact.model", "paper_code"},
-      {"contact.rotation",
-       "suppressed"},  // closer to their run-out than LAMMPS's contact torque (docs/CASE.md)
-      {"water.buoyancy", false},
-      {"water.coupling", "ibb"},
-      {"water.hydrodynamic_radius_factor", 0.85},
-      {"water.les", "none"},
-      {"water.tank", "paper"},
-      {"water.rest_tau_c", 0.0},
-  };
-  return fields;
+/// Fields that came after runs existed are left out of the resolved case at their default, so that every
+/// case written before them keeps its resolved form and its run id; set otherwise, they are part of the
+/// identity (checkpoints too: the segment after each one starts with a LAMMPS setup, which changes the
+/// result's bits; docs/CASE.md). contact.model and contact.rotation follow the same rule in
+/// resolve_contact_model, which needs the law first.
+constexpr const char* kOmittedAtDefault[] = {"model", "output.checkpoint_interval_tau_c", "water.precision",
+                                             "water.coupling", "water.buoyancy"};
+void omit_defaults(json& resolved) {
+  for (const std::string path : kOmittedAtDefault) {
+    const auto dot = path.find('.');
+    json* group = &resolved;
+    if (dot != std::string::npos) {
+      const std::string name = path.substr(0, dot);
+      if (!resolved.contains(name)) continue;  // the water group of a dry case
+      group = &resolved[name];
+    }
+    const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
+    if (group->contains(key) && (*group)[key] == case_table().default_of(path)) group->erase(key);
+  }
 }
 
 /// The input with the model preset's fields filled in where the case does not set them; a field the case
@@ -617,11 +646,8 @@ json with_model_preset(const json& input) {
     const auto dot = path.find('.');
     const std::string group = path.substr(0, dot), key = path.substr(dot + 1);
     if (group == "water" && !wet) continue;
-    if (!out.contains(group) || !out[group].is_object()) {
-      if (out.contains(group)) continue;  // not an object: the table names the bad value
-      out[group] = json::object();
-    }
-    out[group][key] = f.value;
+    if (out.contains(group) && !out[group].is_object()) continue;  // the table names the bad value
+    out[group][key] = f.value;  // creates the group where the case has none
   }
   return out;
 }
@@ -632,7 +658,6 @@ nlohmann::json resolve_case_json(const nlohmann::json& raw_input) {
   const json input = with_model_preset(raw_input);
   const ResolvedInput in = case_table().resolve(input);
   json resolved = in.values;
-  if (resolved["model"] == case_table().default_of("model")) resolved.erase("model");
 
   // Cross-field rules.
   const double r_min = resolved["grains"]["r_min_m"], r_max = resolved["grains"]["r_max_m"];
@@ -652,24 +677,7 @@ nlohmann::json resolve_case_json(const nlohmann::json& raw_input) {
     resolved.erase("water");
   }
 
-  // Off, checkpoints are left out of the resolved case, so that every case without them keeps the resolved
-  // form and the run id it had before the field existed. On, they are part of the identity: the segment
-  // after each checkpoint starts with a LAMMPS setup, which changes the result's bits (docs/CASE.md).
-  if (resolved["output"]["checkpoint_interval_tau_c"].get<double>() == 0.0)
-    resolved["output"].erase("checkpoint_interval_tau_c");
-  // The same for the lattice's double-precision storage (the default; single storage changes the results).
-  if (resolved.contains("water") &&
-      resolved["water"]["precision"] == case_table().default_of("water.precision"))
-    resolved["water"].erase("precision");
-
-  // The default coupling (PSM) is left out too: every case written before the field keeps its run id.
-  if (resolved.contains("water") &&
-      resolved["water"]["coupling"] == case_table().default_of("water.coupling"))
-    resolved["water"].erase("coupling");
-
-  // Off, buoyancy is recorded; on (the default) it is left out, as precision above.
-  if (resolved.contains("water") && resolved["water"]["buoyancy"] == true)
-    resolved["water"].erase("buoyancy");
+  omit_defaults(resolved);
 
   resolve_contact_model(in, input, resolved);
   resolve_column(in, input, resolved);
