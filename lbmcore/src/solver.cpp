@@ -1169,37 +1169,37 @@ double Solver::check_stability() const {
   // in row-major order that names the first failing cell (the same cell whatever the thread count).
   const double limit = cfg_.max_lattice_velocity;
   const int nx = cfg_.nx, ny = cfg_.ny;
+  // Density and speed of fluid cell (i, j); false where it fails the check.
+  const auto cell_ok = [&](int i, int j, double& rho, double& u) {
+    const CellMoments m = moments(i, j);
+    rho = m.rho;
+    u = std::sqrt(m.ux * m.ux + m.uy * m.uy);
+    return std::isfinite(rho) && rho > 0.0 && std::isfinite(u) && u <= limit;
+  };
   double umax = 0.0;
   int failed = 0;
 #pragma omp parallel for schedule(static) reduction(max : umax) reduction(| : failed)
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
-      if (excluded(index(i, j))) continue;
-      const CellMoments m = moments(i, j);
-      const double u = std::sqrt(m.ux * m.ux + m.uy * m.uy);
-      if (!std::isfinite(m.rho) || !(m.rho > 0.0) || !std::isfinite(u) || u > limit) failed = 1;
+      if (solid_[index(i, j)] >= 0) continue;
+      double rho, u;
+      if (!cell_ok(i, j, rho, u)) failed = 1;
       umax = std::max(umax, u);
     }
   }
   if (!failed) return umax;
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
-      if (excluded(index(i, j))) continue;
-      const CellMoments m = moments(i, j);
-      const double u = std::sqrt(m.ux * m.ux + m.uy * m.uy);
-      if (!std::isfinite(m.rho) || !(m.rho > 0.0)) {
-        std::ostringstream msg;
-        msg << "lbmcore: instability at step " << step_ << ", cell (" << i << ", " << j
-            << "): density = " << m.rho;
-        throw InstabilityError(msg.str(), step_, i, j, m.rho);
+      double rho, u;
+      if (solid_[index(i, j)] >= 0 || cell_ok(i, j, rho, u)) continue;
+      std::ostringstream msg;
+      msg << "lbmcore: instability at step " << step_ << ", cell (" << i << ", " << j << "): ";
+      if (!std::isfinite(rho) || !(rho > 0.0)) {
+        msg << "density = " << rho;
+        throw InstabilityError(msg.str(), step_, i, j, rho);
       }
-      if (!std::isfinite(u) || u > limit) {
-        std::ostringstream msg;
-        msg << "lbmcore: instability at step " << step_ << ", cell (" << i << ", " << j
-            << "): lattice velocity |u| = " << u << " exceeds the limit " << limit
-            << " (max_lattice_velocity)";
-        throw InstabilityError(msg.str(), step_, i, j, u);
-      }
+      msg << "lattice velocity |u| = " << u << " exceeds the limit " << limit << " (max_lattice_velocity)";
+      throw InstabilityError(msg.str(), step_, i, j, u);
     }
   }
   return umax;  // not reached: the reduction saw a failing cell, the rescan finds it
