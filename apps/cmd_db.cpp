@@ -315,6 +315,18 @@ std::vector<Command> add_db_commands(CLI::App& app) {
                           std::cout << "results database " << args->db_path << ": schema version " << before
                                     << (steps ? " -> " + std::to_string(db::kSchemaVersion) : " (current)")
                                     << "\n";
+                          // Version 3 stores the fluid snapshots as float32 grids (db/fluid_grid.hpp): the
+                          // version 2 rows' pages are free then, and only VACUUM gives them back to the disk.
+                          if (steps > 0 && before < 3) {
+                            try {
+                              connection.exec("VACUUM", "vacuum");
+                              std::cout << "results database " << args->db_path << ": vacuumed\n";
+                            } catch (const db::DbError& e) {
+                              std::cout << "results database " << args->db_path << ": not vacuumed ("
+                                        << e.what() << "): its free pages are reused by later runs; `sqlite3 "
+                                        << args->db_path << " VACUUM` once no runner writes shrinks it\n";
+                            }
+                          }
                           return kExitOk;
                         } catch (const db::DbError& e) {
                           std::cerr << "runout: error: --db: " << e.what() << "\n";

@@ -1,5 +1,8 @@
 #include "db/migrate.hpp"
 
+#include "db/fluid_grid.hpp"
+#include "db/run_files.hpp"
+
 namespace runout::db {
 
 namespace {
@@ -118,6 +121,61 @@ CREATE TABLE fluid_snapshots (
 ) STRICT, WITHOUT ROWID;
 )sql";
 
+// Version 3: the fluid snapshots compact (db/fluid_grid.hpp): one row per run and time with the grid's
+// geometry and its fields as float32 BLOBs (4 bytes a value) instead of one row per block (~125 bytes with
+// its key). The version 2 rows are converted (convert_fluid_snapshots) and their table dropped.
+const char* const kVersion3 = R"sql(
+CREATE TABLE fluid_snapshot_grids (
+  run_id         TEXT NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  t_tau_c        REAL NOT NULL,
+  nx             INTEGER NOT NULL CHECK (nx >= 1),
+  ny             INTEGER NOT NULL CHECK (ny >= 1),
+  x0_m           REAL NOT NULL,
+  y0_m           REAL NOT NULL,
+  dx_m           REAL NOT NULL CHECK (dx_m >= 0),
+  dy_m           REAL NOT NULL CHECK (dy_m >= 0),
+  ux_m_s         BLOB NOT NULL CHECK (length(ux_m_s) = 4 * nx * ny),
+  uy_m_s         BLOB NOT NULL CHECK (length(uy_m_s) = 4 * nx * ny),
+  fluid_fraction BLOB NOT NULL CHECK (length(fluid_fraction) = 4 * nx * ny),
+  PRIMARY KEY (run_id, t_tau_c)
+) STRICT;
+)sql";
+
+/// Version 2's fluid_snapshots rows, one (run, time) at a time, as grids into fluid_snapshot_grids.
+void convert_fluid_rows(Connection& connection) {
+  Statement rows = connection.prepare(
+      "SELECT run_id, t_tau_c, x_m, y_m, ux_m_s, uy_m_s, fluid_fraction FROM fluid_snapshots "
+      "ORDER BY run_id, t_tau_c");
+  std::string run_id;
+  std::vector<FluidSnapshotPoint> points;
+  const auto flush = [&] {
+    if (points.empty()) return;
+    const std::string shown =
+        "fluid_snapshots of run " + run_id + " at t_tau_c " + std::to_string(points.front().t_tau_c);
+    try {
+      insert_fluid_snapshot(connection, run_id, fluid_grid_from_points(points, shown));
+    } catch (const IngestError& e) {
+      throw DbError(connection.path(), "migrate to schema version 3", e.what());
+    }
+    points.clear();
+  };
+  while (rows.step()) {
+    const std::string id = rows.column_text(0);
+    const double t = rows.column_double(1);
+    if (id != run_id || (!points.empty() && t != points.front().t_tau_c)) flush();
+    run_id = id;
+    points.push_back({t, rows.column_double(2), rows.column_double(3), rows.column_double(4),
+                      rows.column_double(5), rows.column_double(6)});
+  }
+  flush();
+}
+
+/// Version 2's rows converted, then the old table dropped.
+void convert_fluid_snapshots(Connection& connection) {
+  convert_fluid_rows(connection);  // its statement is finalised before the table is dropped
+  connection.exec("DROP TABLE fluid_snapshots", "migrate to schema version 3");
+}
+
 std::string too_new(int found) {
   return "the database schema is version " + std::to_string(found) +
          ", newer than this runout understands (version " + std::to_string(kSchemaVersion) +
@@ -129,8 +187,10 @@ std::string too_new(int found) {
 const std::vector<Migration>& migrations() {
   static const std::vector<Migration> steps = {
       {1, "studies, runs, study_runs, run_attempts, metrics, series, profiles; view study_run_labels",
-       kVersion1},
-      {2, "grain_snapshots, fluid_snapshots (Figures 2, 8, 9)", kVersion2},
+       kVersion1, nullptr},
+      {2, "grain_snapshots, fluid_snapshots (Figures 2, 8, 9)", kVersion2, nullptr},
+      {3, "fluid_snapshot_grids: the fluid snapshots as float32 grids, one row per run and time", kVersion3,
+       convert_fluid_snapshots},
   };
   return steps;
 }
@@ -155,6 +215,7 @@ int migrate(Connection& connection) {
                     "an SQLite database with tables but schema version 0: not a runout results database");
     if (version >= step.version) continue;
     connection.exec(step.sql, "migrate to schema version " + std::to_string(step.version));
+    if (step.convert) step.convert(connection);
     connection.exec("PRAGMA user_version = " + std::to_string(step.version),
                     "migrate to schema version " + std::to_string(step.version));
     tx.commit();
@@ -171,8 +232,8 @@ void require_current_schema(const Connection& connection) {
   if (version < kSchemaVersion)
     throw DbError(connection.path(), "open",
                   "schema version " + std::to_string(version) + " is older than this runout's (" +
-                      std::to_string(kSchemaVersion) +
-                      "): `runout migrate --db " + connection.path() + "` brings it up to date");
+                      std::to_string(kSchemaVersion) + "): `runout migrate --db " + connection.path() +
+                      "` brings it up to date");
 }
 
 }  // namespace runout::db

@@ -4,6 +4,7 @@
 // version than this code knows is refused, never downgraded.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -15,11 +16,13 @@ struct Migration {
   int version;          // user_version after this step (1, 2, ...)
   std::string summary;  // one line: what the step adds
   std::string sql;
+  /// Run after `sql`, in the same transaction, when the step converts rows (nullptr: schema only).
+  std::function<void(Connection&)> convert;
 };
 
 /// Every migration this code knows, in order; the last one's version is kSchemaVersion.
 const std::vector<Migration>& migrations();
-inline constexpr int kSchemaVersion = 2;
+inline constexpr int kSchemaVersion = 3;
 
 int schema_version(const Connection& connection);
 

@@ -265,8 +265,14 @@ RunFiles read_run_files(const fs::path& run_dir) {
         auto points = parse_grain_snapshot_csv(read_text(p), p.string());
         files.grain_snapshots.insert(files.grain_snapshots.end(), points.begin(), points.end());
       } else if (name.rfind(run_layout::kFluidSnapshotPrefix, 0) == 0) {
-        auto points = parse_fluid_snapshot_csv(read_text(p), p.string());
-        files.fluid_snapshots.insert(files.fluid_snapshots.end(), points.begin(), points.end());
+        for (FluidSnapshotGrid& grid :
+             fluid_grids_from_points(parse_fluid_snapshot_csv(read_text(p), p.string()), p.string())) {
+          for (const FluidSnapshotGrid& earlier : files.fluid_snapshots)
+            if (earlier.t_tau_c == grid.t_tau_c)
+              throw IngestError(p.string() + ": a second fluid snapshot at t_tau_c " +
+                                std::to_string(grid.t_tau_c));
+          files.fluid_snapshots.push_back(std::move(grid));
+        }
       }
     }
   }

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "db/fluid_grid.hpp"
+
 namespace runout::db {
 
 class IngestError : public std::runtime_error {
@@ -54,8 +56,8 @@ struct RunFiles {
   std::vector<SeriesPoint> series;
   std::vector<ProfilePoint> profiles;
   std::vector<GrainSnapshotPoint> grain_snapshots;  // optional files: empty for runs without them
-  std::vector<FluidSnapshotPoint> fluid_snapshots;
-  std::string provenance_json;  // the provenance object, compact
+  std::vector<FluidSnapshotGrid> fluid_snapshots;   // one grid per snapshot time, ascending
+  std::string provenance_json;                      // the provenance object, compact
 };
 
 /// Reads metrics.json, series.csv, profiles.csv and provenance.json from `run_dir` (all four must exist),

@@ -271,6 +271,12 @@ Statement& Statement::bind(int index, std::string_view text) {
   return *this;
 }
 
+Statement& Statement::bind_blob(int index, std::string_view bytes) {
+  const int rc = sqlite3_bind_blob64(stmt_, index, bytes.data(), bytes.size(), SQLITE_TRANSIENT);
+  if (rc != SQLITE_OK) fail("bind " + std::to_string(index), rc);
+  return *this;
+}
+
 Statement& Statement::bind(int index, std::nullptr_t) {
   const int rc = sqlite3_bind_null(stmt_, index);
   if (rc != SQLITE_OK) fail("bind " + std::to_string(index), rc);
@@ -322,6 +328,13 @@ std::string Statement::column_text(int column) const {
   const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, column));
   const int bytes = sqlite3_column_bytes(stmt_, column);
   return text ? std::string(text, static_cast<std::size_t>(bytes)) : std::string();
+}
+
+std::string Statement::column_blob(int column) const {
+  require_not_null(column);
+  const auto* bytes = static_cast<const char*>(sqlite3_column_blob(stmt_, column));
+  const int size = sqlite3_column_bytes(stmt_, column);
+  return bytes ? std::string(bytes, static_cast<std::size_t>(size)) : std::string();
 }
 
 std::optional<std::int64_t> Statement::optional_int64(int column) const {

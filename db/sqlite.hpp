@@ -107,6 +107,8 @@ class Statement {
     return bind(index, nullptr);
   }
   Statement& bind_int64(int index, std::int64_t value);
+  /// Binds `bytes` as a BLOB (bind(std::string_view) binds TEXT).
+  Statement& bind_blob(int index, std::string_view bytes);
 
   /// Advances: true when a row is available, false when the statement is done.
   bool step();
@@ -123,6 +125,8 @@ class Statement {
   std::int64_t column_int64(int column) const;
   double column_double(int column) const;
   std::string column_text(int column) const;
+  /// A BLOB's bytes (a zero-length BLOB gives "").
+  std::string column_blob(int column) const;
   std::optional<std::int64_t> optional_int64(int column) const;
   std::optional<double> optional_double(int column) const;
   std::optional<std::string> optional_text(int column) const;

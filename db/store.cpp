@@ -12,6 +12,7 @@
 #include <set>
 #include <utility>
 
+#include "db/fluid_grid.hpp"
 #include "db/migrate.hpp"
 #include "db/study_name.hpp"
 
@@ -428,7 +429,7 @@ bool Store::renew_lease(const std::string& run_id, const std::string& runner_id,
 }
 
 void Store::ingest(const std::string& run_id, const RunFiles& files) {
-  for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshots"})
+  for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshot_grids"})
     connection_.prepare(std::string("DELETE FROM ") + table + " WHERE run_id = ?").bind(1, run_id).run();
   Statement metric = connection_.prepare(
       "INSERT INTO metrics (run_id, name, value, text_value, unit, description) VALUES (?, ?, ?, ?, ?, ?)");
@@ -458,14 +459,8 @@ void Store::ingest(const std::string& run_id, const RunFiles& files) {
     grain.bind(7, p.speed_m_s).run();
     grain.reset();
   }
-  Statement block = connection_.prepare(
-      "INSERT INTO fluid_snapshots (run_id, t_tau_c, x_m, y_m, ux_m_s, uy_m_s, fluid_fraction) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?)");
-  for (const FluidSnapshotPoint& p : files.fluid_snapshots) {
-    block.bind(1, run_id).bind(2, p.t_tau_c).bind(3, p.x_m).bind(4, p.y_m).bind(5, p.ux_m_s);
-    block.bind(6, p.uy_m_s).bind(7, p.fluid_fraction).run();
-    block.reset();
-  }
+  for (const FluidSnapshotGrid& grid : files.fluid_snapshots)
+    insert_fluid_snapshot(connection_, run_id, grid);
 }
 
 CompleteResult Store::complete(const std::string& run_id, const std::string& runner_id,

@@ -22,7 +22,7 @@
   fig9_front_streamlines.png  streamlines of the fluid velocity at 3 tau_c around the front, same runs and windows as
                               fig8, over the fluid speed, grains in grey (Fig. 9)
 
-Figures 2, 8 and 9 come from the snapshot tables (schema version 2: grain_snapshots, fluid_snapshots); runs or
+Figures 2, 8 and 9 come from the snapshot tables (grain_snapshots, fluid_snapshot_grids: schema version 3); runs or
 databases without them get the figure with a "no ... to draw" note. The front window of figures 8 and 9 is
 x in [x_f - 1.5 H_i, x_f + 1.0 H_i], y in [0, 1.5 H_i], where the front x_f is the largest x + r of the run's grains
 at 3 tau_c (from the grain snapshot itself, not the series front_m, so that window and grains always agree).
@@ -495,6 +495,7 @@ TIME_TOL = 1e-6  # snapshot times are compared with this tolerance (tau_c)
 VORTICITY_MIN_FLUID = 0.5  # blocks with a smaller fluid fraction have no vorticity drawn
 FLUID_CMAP = matplotlib.colors.ListedColormap(matplotlib.colormaps["Blues"](np.linspace(0.0, 0.55, 256)))
 GRAIN_GREY = "0.45"
+FLUID_TABLE = "fluid_snapshot_grids"  # schema version 3 (version 2's fluid_snapshots rows are migrated into it)
 
 
 def has_table(con, name):
@@ -538,32 +539,17 @@ def load_grains(con, run_id, t):
     return {"x": a[:, 0], "y": a[:, 1], "r": a[:, 2], "speed": a[:, 3]}
 
 
-def regular_axis(values):
-    """(first centre, spacing, count) of the uniform grid behind the distinct `values`; spacing 0 for one value."""
-    v = np.unique(values)
-    span = v[-1] - v[0]
-    steps = np.diff(v)
-    steps = steps[steps > 1e-9 * max(span, 1e-12)]  # equal coordinates written with rounding noise
-    if not steps.size:
-        return v[0], 0.0, 1
-    d = steps.min()
-    return v[0], d, int(round(span / d)) + 1
-
-
 class FluidGrid:
     """One fluid snapshot on its regular coarse grid: centres x (nx), y (ny), spacing dx, dy; ux, uy, fraction
-    (ny, nx). Grid cells without a row count as covered by grains (fraction 0, velocity 0)."""
+    (ny, nx), from its stored row: nx * ny float32 values per field (widened to float64 exactly). Blocks that had
+    no value when the run was ingested are stored covered by grains (fraction 0, velocity 0)."""
 
-    def __init__(self, rows):
-        a = np.array(rows, dtype=float).reshape(-1, 5)
-        x0, self.dx, nx = regular_axis(a[:, 0])
-        y0, self.dy, ny = regular_axis(a[:, 1])
-        self.x = x0 + self.dx * np.arange(nx)
-        self.y = y0 + self.dy * np.arange(ny)
-        i = np.rint((a[:, 0] - x0) / self.dx).astype(int) if self.dx > 0 else np.zeros(len(a), dtype=int)
-        j = np.rint((a[:, 1] - y0) / self.dy).astype(int) if self.dy > 0 else np.zeros(len(a), dtype=int)
-        self.ux, self.uy, self.fraction = (np.zeros((ny, nx)) for _ in range(3))
-        self.ux[j, i], self.uy[j, i], self.fraction[j, i] = a[:, 2], a[:, 3], a[:, 4]
+    def __init__(self, nx, ny, x0, y0, dx, dy, ux, uy, fraction):
+        self.dx, self.dy = dx, dy
+        self.x = x0 + dx * np.arange(nx)
+        self.y = y0 + dy * np.arange(ny)
+        self.ux, self.uy, self.fraction = (np.frombuffer(b, dtype="<f4").astype(float).reshape(ny, nx)
+                                           for b in (ux, uy, fraction))
 
     def usable(self):
         """Differences and streamlines need at least 2 x 2 cells."""
@@ -592,12 +578,14 @@ class FluidGrid:
 
 
 def load_fluid(con, run_id, t):
-    """The fluid snapshot of one run at t/tau_c = t as a FluidGrid, or None (dry run, or no snapshot)."""
-    if not has_table(con, "fluid_snapshots"):
+    """The fluid snapshot of one run at t/tau_c = t as a FluidGrid, or None (dry run, or no snapshot). Schema
+    version 3 stores each as one row: the grid's geometry and its fields as little-endian float32 BLOBs, row-major
+    with y outer (db/SCHEMA.md, fluid_snapshot_grids)."""
+    if not has_table(con, FLUID_TABLE):
         return None
-    rows = con.execute("SELECT x_m, y_m, ux_m_s, uy_m_s, fluid_fraction FROM fluid_snapshots WHERE run_id = ? "
-                       "AND t_tau_c BETWEEN ? AND ?", (run_id, t - TIME_TOL, t + TIME_TOL)).fetchall()
-    return FluidGrid(rows) if rows else None
+    row = con.execute(f"SELECT nx, ny, x0_m, y0_m, dx_m, dy_m, ux_m_s, uy_m_s, fluid_fraction FROM {FLUID_TABLE} "
+                      "WHERE run_id = ? AND t_tau_c BETWEEN ? AND ?", (run_id, t - TIME_TOL, t + TIME_TOL)).fetchone()
+    return FluidGrid(*row) if row else None
 
 
 def vorticity(grid):
@@ -738,7 +726,7 @@ def front_panels(con, runs):
         ranked = []
         for r in by_volume[volume]:
             if has_snapshot(con, "grain_snapshots", r, FRONT_TIME):
-                ranked.append((not has_snapshot(con, "fluid_snapshots", r, FRONT_TIME), seed_key(runs[r]["seed"]), r))
+                ranked.append((not has_snapshot(con, FLUID_TABLE, r, FRONT_TIME), seed_key(runs[r]["seed"]), r))
         if not ranked:
             lacking.append(volume)
             continue

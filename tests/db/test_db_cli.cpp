@@ -112,6 +112,50 @@ TEST(DbCliMigrate, AVersionOneDatabaseIsNamedThenMigratedKeepingItsRows) {
   EXPECT_FALSE(fs::exists(dir / "none.db"));
 }
 
+// A schema 2 database (one row per fluid block) migrated by `runout migrate`: its blocks become one float32
+// grid per run and time, and the command vacuums, so that the file holds no free pages afterwards.
+TEST(DbCliMigrate, AVersionTwoDatabaseGetsCompactFluidSnapshotsAndIsVacuumed) {
+  TempDir dir;
+  const fs::path db = dir / "v2.db";
+  constexpr int kNx = 120, kNy = 40;
+  {
+    Connection c(db, OpenMode::create);
+    for (const Migration& m : migrations())
+      if (m.version <= 2) c.exec(m.sql);
+    c.exec("PRAGMA user_version = 2");
+    c.exec("INSERT INTO runs (id, case_json, status) VALUES ('r1', '{}', 'done')");
+    Transaction tx(c);
+    Statement row = c.prepare(
+        "INSERT INTO fluid_snapshots (run_id, t_tau_c, x_m, y_m, ux_m_s, uy_m_s, fluid_fraction) VALUES "
+        "('r1', "
+        "3, ?, ?, ?, ?, 1)");
+    for (int j = 0; j < kNy; ++j)
+      for (int i = 0; i < kNx; ++i) {
+        row.bind(1, 0.0008 + 0.0016 * i)
+            .bind(2, 0.0008 + 0.0016 * j)
+            .bind(3, 0.01 * i)
+            .bind(4, -0.01 * j)
+            .run();
+        row.reset();
+      }
+    tx.commit();
+  }
+  const Result migrated = runout("migrate --db " + db.string());
+  EXPECT_EQ(migrated.exit_code, 0) << migrated.output;
+  EXPECT_TRUE(has(migrated.output, "schema version 2 -> " + std::to_string(kSchemaVersion)))
+      << migrated.output;
+  EXPECT_TRUE(has(migrated.output, "vacuumed")) << migrated.output;
+  {
+    Connection c(db, OpenMode::readonly);
+    EXPECT_EQ(c.query_int64("SELECT count(*) FROM fluid_snapshot_grids"), 1);
+    EXPECT_EQ(c.query_int64("SELECT nx * ny FROM fluid_snapshot_grids"), kNx * kNy);
+    EXPECT_EQ(c.query_int64("SELECT length(ux_m_s) FROM fluid_snapshot_grids"), 4 * kNx * kNy);
+    EXPECT_EQ(c.query_int64("PRAGMA freelist_count"), 0);
+  }
+  const Result shown = runout("show r1 --db " + db.string());
+  EXPECT_EQ(shown.exit_code, 0) << shown.output;
+}
+
 TEST_F(DbCli, StatusCountsEveryStatusAndListsWhatNeedsAttention) {
   const auto size_before = fs::file_size(db);
   const Result r = runout("status --db " + db.string());

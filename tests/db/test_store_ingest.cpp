@@ -4,6 +4,7 @@
 
 #include <map>
 
+#include "db/fluid_grid.hpp"
 #include "db_test_support.hpp"
 
 namespace runout::db::testing {
@@ -33,7 +34,7 @@ class Ingest : public ::testing::Test {
     EXPECT_EQ(row.status, "failed");
     EXPECT_NE(row.error.value_or("").find(reason_part), std::string::npos) << row.error.value_or("");
     EXPECT_FALSE(row.lease_holder.has_value());
-    for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshots"})
+    for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshot_grids"})
       EXPECT_EQ(count(table), 0) << table;
     EXPECT_EQ(store.attempts(spec.id).back().outcome.value(), "failed");
     EXPECT_EQ(store.integrity_check(), "ok");
@@ -130,7 +131,7 @@ TEST_F(Ingest, SnapshotFilesAreIngestedAndARunWithoutThemHasNone) {
   write_text(run_dir / "snapshots" / "notes.txt", "not a snapshot");
   ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
   EXPECT_EQ(count("grain_snapshots"), 3);
-  EXPECT_EQ(count("fluid_snapshots"), 2);
+  EXPECT_EQ(count("fluid_snapshot_grids"), 1);  // one row per snapshot time
   Statement g = store.connection().prepare(
       "SELECT x_m, y_m, r_m, speed_m_s FROM grain_snapshots WHERE run_id = ? AND t_tau_c = 3 AND grain = 2");
   g.bind(1, spec.id);
@@ -138,12 +139,16 @@ TEST_F(Ingest, SnapshotFilesAreIngestedAndARunWithoutThemHasNone) {
   EXPECT_DOUBLE_EQ(g.column_double(0), 0.012);
   EXPECT_DOUBLE_EQ(g.column_double(2), 0.0009);
   EXPECT_DOUBLE_EQ(g.column_double(3), 0.04);
-  Statement f = store.connection().prepare(
-      "SELECT ux_m_s, uy_m_s, fluid_fraction FROM fluid_snapshots WHERE run_id = ? AND x_m = 0.0008");
-  f.bind(1, spec.id);
-  ASSERT_TRUE(f.step());
-  EXPECT_DOUBLE_EQ(f.column_double(1), -0.02);
-  EXPECT_DOUBLE_EQ(f.column_double(2), 0.75);
+  const std::vector<FluidSnapshotGrid> fluid = load_fluid_snapshots(store.connection(), spec.id);
+  ASSERT_EQ(fluid.size(), 1u);
+  EXPECT_EQ(fluid[0].t_tau_c, 3.0);
+  EXPECT_EQ(fluid[0].nx, 2);
+  EXPECT_EQ(fluid[0].ny, 1);
+  EXPECT_DOUBLE_EQ(fluid[0].x0_m, 0.0008);
+  EXPECT_DOUBLE_EQ(fluid[0].dx_m, 0.0016);
+  EXPECT_EQ(fluid[0].uy_m_s[0], -0.02f);  // float32: the nearest float to the file's value
+  EXPECT_EQ(fluid[0].fluid_fraction[0], 0.75f);
+  EXPECT_EQ(fluid[0].fluid_fraction[1], 0.0f);
 
   // A rerun without snapshots (an older code's files) replaces them by none.
   LeasePolicy rerun = policy;
@@ -153,7 +158,7 @@ TEST_F(Ingest, SnapshotFilesAreIngestedAndARunWithoutThemHasNone) {
   fs::remove_all(run_dir / "snapshots");
   ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
   EXPECT_EQ(count("grain_snapshots"), 0);
-  EXPECT_EQ(count("fluid_snapshots"), 0);
+  EXPECT_EQ(count("fluid_snapshot_grids"), 0);
 }
 
 TEST_F(Ingest, MalformedSnapshotFailsTheRunNamingFileAndLine) {

@@ -10,7 +10,9 @@
 #include <utility>
 #include <vector>
 
+#include "db/fluid_grid.hpp"
 #include "db/migrate.hpp"
+#include "db/run_files.hpp"
 #include "db/sqlite.hpp"
 
 namespace runout::report::testing {
@@ -25,8 +27,9 @@ struct SyntheticRun {
   std::map<std::string, std::string> text_metrics;  // stored as text_value: stop_reason "settled" | "t_end"
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> series;  // name -> (t, value)
   std::map<double, std::pair<std::vector<double>, std::vector<double>>> profiles;     // t_tau_c -> (x_m, h_m)
-  // Schema version 2 snapshots: t_tau_c -> one (x_m, y_m, r_m, speed_m_s) per grain (grain = its index), and
-  // t_tau_c -> one (x_m, y_m, ux_m_s, uy_m_s, fluid_fraction) per cell of the coarse fluid grid.
+  // Snapshots: t_tau_c -> one (x_m, y_m, r_m, speed_m_s) per grain (grain = its index), and t_tau_c -> one
+  // (x_m, y_m, ux_m_s, uy_m_s, fluid_fraction) per cell of the coarse fluid grid (stored as one float32
+  // grid).
   std::map<double, std::vector<std::array<double, 4>>> grain_snapshots;
   std::map<double, std::vector<std::array<double, 5>>> fluid_snapshots;
   std::string labels_json = "{}";  // study_runs.labels_json: the varied paths and this run's values
@@ -109,15 +112,11 @@ class SyntheticDatabase {
           for (int c = 0; c < 4; ++c) q.bind(4 + c, grains[k][c]);
           q.run();
         }
-      for (const auto& [t, cells] : r.fluid_snapshots)
-        for (const auto& cell : cells) {
-          auto q = connection_.prepare(
-              "INSERT INTO fluid_snapshots (run_id, t_tau_c, x_m, y_m, ux_m_s, uy_m_s, fluid_fraction) "
-              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
-          q.bind(1, id).bind(2, t);
-          for (int c = 0; c < 5; ++c) q.bind(3 + c, cell[c]);
-          q.run();
-        }
+      for (const auto& [t, cells] : r.fluid_snapshots) {
+        std::vector<db::FluidSnapshotPoint> points;
+        for (const auto& cell : cells) points.push_back({t, cell[0], cell[1], cell[2], cell[3], cell[4]});
+        db::insert_fluid_snapshot(connection_, id, db::fluid_grid_from_points(points, "synthetic " + id));
+      }
     }
     tx.commit();
   }
