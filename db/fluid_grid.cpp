@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <map>
 
+#include "db/blob_codec.hpp"
 #include "db/run_files.hpp"
 
 namespace runout::db {
@@ -49,18 +48,6 @@ std::size_t grid_index(const Axis& axis, double value, const char* name, const s
                       " is not on the uniform grid of block centres (first " + std::to_string(axis.first) +
                       ", spacing " + std::to_string(axis.spacing) + ")");
   return static_cast<std::size_t>(index);
-}
-
-std::uint32_t bits_of(float value) {
-  std::uint32_t bits = 0;
-  std::memcpy(&bits, &value, sizeof bits);
-  return bits;
-}
-
-float float_of(std::uint32_t bits) {
-  float value = 0.0f;
-  std::memcpy(&value, &bits, sizeof value);
-  return value;
 }
 
 }  // namespace
@@ -115,31 +102,6 @@ std::vector<FluidSnapshotGrid> fluid_grids_from_points(const std::vector<FluidSn
   std::vector<FluidSnapshotGrid> grids;
   for (const auto& [t, at_t] : by_time) grids.push_back(fluid_grid_from_points(at_t, shown));
   return grids;
-}
-
-std::string encode_float32(const std::vector<float>& values) {
-  std::string bytes(values.size() * kFluidSnapshotBytesPerValue, '\0');
-  for (std::size_t k = 0; k < values.size(); ++k) {
-    const std::uint32_t bits = bits_of(values[k]);
-    for (std::size_t b = 0; b < kFluidSnapshotBytesPerValue; ++b)
-      bytes[k * kFluidSnapshotBytesPerValue + b] = static_cast<char>((bits >> (8 * b)) & 0xffu);
-  }
-  return bytes;
-}
-
-std::vector<float> decode_float32(std::string_view bytes, const std::string& shown) {
-  if (bytes.size() % kFluidSnapshotBytesPerValue != 0)
-    throw DbError(shown, "decode float32", std::to_string(bytes.size()) + " bytes, not a multiple of 4");
-  std::vector<float> values(bytes.size() / kFluidSnapshotBytesPerValue);
-  for (std::size_t k = 0; k < values.size(); ++k) {
-    std::uint32_t bits = 0;
-    for (std::size_t b = 0; b < kFluidSnapshotBytesPerValue; ++b)
-      bits |=
-          static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[k * kFluidSnapshotBytesPerValue + b]))
-          << (8 * b);
-    values[k] = float_of(bits);
-  }
-  return values;
 }
 
 void insert_fluid_snapshot(const Connection& connection, const std::string& run_id,

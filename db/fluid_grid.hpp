@@ -38,14 +38,6 @@ FluidSnapshotGrid fluid_grid_from_points(const std::vector<FluidSnapshotPoint>& 
 std::vector<FluidSnapshotGrid> fluid_grids_from_points(const std::vector<FluidSnapshotPoint>& points,
                                                        const std::string& shown);
 
-/// Bytes per stored value of a field (float32).
-inline constexpr std::size_t kFluidSnapshotBytesPerValue = 4;
-
-/// The values as IEEE 754 binary32, little-endian, 4 bytes each (numpy: frombuffer(blob, "<f4")).
-std::string encode_float32(const std::vector<float>& values);
-/// The inverse of encode_float32; throws DbError (naming `shown`) when the size is not a multiple of 4.
-std::vector<float> decode_float32(std::string_view bytes, const std::string& shown);
-
 /// Inserts one grid as one row of fluid_snapshot_grids (the caller holds the transaction).
 void insert_fluid_snapshot(const Connection& connection, const std::string& run_id,
                            const FluidSnapshotGrid& grid);

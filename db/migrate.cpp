@@ -1,6 +1,7 @@
 #include "db/migrate.hpp"
 
 #include "db/fluid_grid.hpp"
+#include "db/grain_set.hpp"
 #include "db/run_files.hpp"
 
 namespace runout::db {
@@ -121,9 +122,9 @@ CREATE TABLE fluid_snapshots (
 ) STRICT, WITHOUT ROWID;
 )sql";
 
-// Version 3: the fluid snapshots compact (db/fluid_grid.hpp): one row per run and time with the grid's
-// geometry and its fields as float32 BLOBs (4 bytes a value) instead of one row per block (~125 bytes with
-// its key). The version 2 rows are converted (convert_fluid_snapshots) and their table dropped.
+// Version 3: the snapshots compact (db/fluid_grid.hpp, db/grain_set.hpp): one row per run and time with
+// the values as float32 (ids int32) BLOBs, 4 bytes a value, instead of one row per fluid block or grain
+// (~125 bytes with its key). The version 2 rows are converted (convert_snapshots) and their tables dropped.
 const char* const kVersion3 = R"sql(
 CREATE TABLE fluid_snapshot_grids (
   run_id         TEXT NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
@@ -139,7 +140,45 @@ CREATE TABLE fluid_snapshot_grids (
   fluid_fraction BLOB NOT NULL CHECK (length(fluid_fraction) = 4 * nx * ny),
   PRIMARY KEY (run_id, t_tau_c)
 ) STRICT;
+
+CREATE TABLE grain_snapshot_sets (
+  run_id    TEXT NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  t_tau_c   REAL NOT NULL,
+  n         INTEGER NOT NULL CHECK (n >= 0),
+  grain     BLOB NOT NULL CHECK (length(grain) = 4 * n),
+  x_m       BLOB NOT NULL CHECK (length(x_m) = 4 * n),
+  y_m       BLOB NOT NULL CHECK (length(y_m) = 4 * n),
+  r_m       BLOB NOT NULL CHECK (length(r_m) = 4 * n),
+  speed_m_s BLOB NOT NULL CHECK (length(speed_m_s) = 4 * n),
+  PRIMARY KEY (run_id, t_tau_c)
+) STRICT;
 )sql";
+
+/// Version 2's grain_snapshots rows, one run at a time, as sets into grain_snapshot_sets.
+void convert_grain_rows(Connection& connection) {
+  Statement rows = connection.prepare(
+      "SELECT run_id, t_tau_c, grain, x_m, y_m, r_m, speed_m_s FROM grain_snapshots ORDER BY run_id");
+  std::string run_id;
+  std::vector<GrainSnapshotPoint> points;
+  const auto flush = [&] {
+    if (points.empty()) return;
+    try {
+      for (const GrainSnapshotSet& set : grain_sets_from_points(points, "grain_snapshots of run " + run_id))
+        insert_grain_snapshot(connection, run_id, set);
+    } catch (const IngestError& e) {
+      throw DbError(connection.path(), "migrate to schema version 3", e.what());
+    }
+    points.clear();
+  };
+  while (rows.step()) {
+    const std::string id = rows.column_text(0);
+    if (id != run_id) flush();
+    run_id = id;
+    points.push_back({rows.column_double(1), rows.column_int64(2), rows.column_double(3),
+                      rows.column_double(4), rows.column_double(5), rows.column_double(6)});
+  }
+  flush();
+}
 
 /// Version 2's fluid_snapshots rows, one (run, time) at a time, as grids into fluid_snapshot_grids.
 void convert_fluid_rows(Connection& connection) {
@@ -170,10 +209,11 @@ void convert_fluid_rows(Connection& connection) {
   flush();
 }
 
-/// Version 2's rows converted, then the old table dropped.
-void convert_fluid_snapshots(Connection& connection) {
-  convert_fluid_rows(connection);  // its statement is finalised before the table is dropped
-  connection.exec("DROP TABLE fluid_snapshots", "migrate to schema version 3");
+/// Version 2's rows converted, then the old tables dropped.
+void convert_snapshots(Connection& connection) {
+  convert_grain_rows(connection);  // their statements are finalised before the tables are dropped
+  convert_fluid_rows(connection);
+  connection.exec("DROP TABLE grain_snapshots; DROP TABLE fluid_snapshots", "migrate to schema version 3");
 }
 
 std::string too_new(int found) {
@@ -189,8 +229,9 @@ const std::vector<Migration>& migrations() {
       {1, "studies, runs, study_runs, run_attempts, metrics, series, profiles; view study_run_labels",
        kVersion1, nullptr},
       {2, "grain_snapshots, fluid_snapshots (Figures 2, 8, 9)", kVersion2, nullptr},
-      {3, "fluid_snapshot_grids: the fluid snapshots as float32 grids, one row per run and time", kVersion3,
-       convert_fluid_snapshots},
+      {3,
+       "grain_snapshot_sets, fluid_snapshot_grids: the snapshots as float32 arrays, one row per run and time",
+       kVersion3, convert_snapshots},
   };
   return steps;
 }

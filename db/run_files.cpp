@@ -262,8 +262,14 @@ RunFiles read_run_files(const fs::path& run_dir) {
     for (const fs::path& p : paths) {
       const std::string name = p.filename().string();
       if (name.rfind(run_layout::kGrainSnapshotPrefix, 0) == 0) {
-        auto points = parse_grain_snapshot_csv(read_text(p), p.string());
-        files.grain_snapshots.insert(files.grain_snapshots.end(), points.begin(), points.end());
+        for (GrainSnapshotSet& set :
+             grain_sets_from_points(parse_grain_snapshot_csv(read_text(p), p.string()), p.string())) {
+          for (const GrainSnapshotSet& earlier : files.grain_snapshots)
+            if (earlier.t_tau_c == set.t_tau_c)
+              throw IngestError(p.string() + ": a second grain snapshot at t_tau_c " +
+                                std::to_string(set.t_tau_c));
+          files.grain_snapshots.push_back(std::move(set));
+        }
       } else if (name.rfind(run_layout::kFluidSnapshotPrefix, 0) == 0) {
         for (FluidSnapshotGrid& grid :
              fluid_grids_from_points(parse_fluid_snapshot_csv(read_text(p), p.string()), p.string())) {

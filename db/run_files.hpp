@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "db/fluid_grid.hpp"
+#include "db/grain_set.hpp"
 
 namespace runout::db {
 
@@ -55,9 +56,9 @@ struct RunFiles {
   std::vector<Metric> metrics;
   std::vector<SeriesPoint> series;
   std::vector<ProfilePoint> profiles;
-  std::vector<GrainSnapshotPoint> grain_snapshots;  // optional files: empty for runs without them
-  std::vector<FluidSnapshotGrid> fluid_snapshots;   // one grid per snapshot time, ascending
-  std::string provenance_json;                      // the provenance object, compact
+  std::vector<GrainSnapshotSet> grain_snapshots;   // optional files: empty for runs without them
+  std::vector<FluidSnapshotGrid> fluid_snapshots;  // one grid per snapshot time, ascending
+  std::string provenance_json;                     // the provenance object, compact
 };
 
 /// Reads metrics.json, series.csv, profiles.csv and provenance.json from `run_dir` (all four must exist),

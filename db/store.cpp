@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "db/fluid_grid.hpp"
+#include "db/grain_set.hpp"
 #include "db/migrate.hpp"
 #include "db/study_name.hpp"
 
@@ -429,7 +430,7 @@ bool Store::renew_lease(const std::string& run_id, const std::string& runner_id,
 }
 
 void Store::ingest(const std::string& run_id, const RunFiles& files) {
-  for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshot_grids"})
+  for (const char* table : {"metrics", "series", "profiles", "grain_snapshot_sets", "fluid_snapshot_grids"})
     connection_.prepare(std::string("DELETE FROM ") + table + " WHERE run_id = ?").bind(1, run_id).run();
   Statement metric = connection_.prepare(
       "INSERT INTO metrics (run_id, name, value, text_value, unit, description) VALUES (?, ?, ?, ?, ?, ?)");
@@ -451,14 +452,7 @@ void Store::ingest(const std::string& run_id, const RunFiles& files) {
     profile.bind(5, p.h_m).run();
     profile.reset();
   }
-  Statement grain = connection_.prepare(
-      "INSERT INTO grain_snapshots (run_id, t_tau_c, grain, x_m, y_m, r_m, speed_m_s) VALUES (?, ?, ?, ?, ?, "
-      "?, ?)");
-  for (const GrainSnapshotPoint& p : files.grain_snapshots) {
-    grain.bind(1, run_id).bind(2, p.t_tau_c).bind(3, p.grain).bind(4, p.x_m).bind(5, p.y_m).bind(6, p.r_m);
-    grain.bind(7, p.speed_m_s).run();
-    grain.reset();
-  }
+  for (const GrainSnapshotSet& set : files.grain_snapshots) insert_grain_snapshot(connection_, run_id, set);
   for (const FluidSnapshotGrid& grid : files.fluid_snapshots)
     insert_fluid_snapshot(connection_, run_id, grid);
 }

@@ -22,7 +22,7 @@
   fig9_front_streamlines.png  streamlines of the fluid velocity at 3 tau_c around the front, same runs and windows as
                               fig8, over the fluid speed, grains in grey (Fig. 9)
 
-Figures 2, 8 and 9 come from the snapshot tables (grain_snapshots, fluid_snapshot_grids: schema version 3); runs or
+Figures 2, 8 and 9 come from the snapshot tables (grain_snapshot_sets, fluid_snapshot_grids: schema version 3); runs or
 databases without them get the figure with a "no ... to draw" note. The front window of figures 8 and 9 is
 x in [x_f - 1.5 H_i, x_f + 1.0 H_i], y in [0, 1.5 H_i], where the front x_f is the largest x + r of the run's grains
 at 3 tau_c (from the grain snapshot itself, not the series front_m, so that window and grains always agree).
@@ -495,7 +495,9 @@ TIME_TOL = 1e-6  # snapshot times are compared with this tolerance (tau_c)
 VORTICITY_MIN_FLUID = 0.5  # blocks with a smaller fluid fraction have no vorticity drawn
 FLUID_CMAP = matplotlib.colors.ListedColormap(matplotlib.colormaps["Blues"](np.linspace(0.0, 0.55, 256)))
 GRAIN_GREY = "0.45"
-FLUID_TABLE = "fluid_snapshot_grids"  # schema version 3 (version 2's fluid_snapshots rows are migrated into it)
+# Schema version 3: one row per run and time (version 2's grain_snapshots and fluid_snapshots rows are migrated)
+GRAIN_TABLE = "grain_snapshot_sets"
+FLUID_TABLE = "fluid_snapshot_grids"
 
 
 def has_table(con, name):
@@ -529,14 +531,15 @@ def snapshot_times(con, table, run_id):
 
 
 def load_grains(con, run_id, t):
-    """{x, y, r, speed}: numpy arrays of every grain of one run at t/tau_c = t (empty without a snapshot)."""
-    rows = []
-    if has_table(con, "grain_snapshots"):
-        rows = con.execute("SELECT x_m, y_m, r_m, speed_m_s FROM grain_snapshots WHERE run_id = ? "
-                           "AND t_tau_c BETWEEN ? AND ? ORDER BY grain",
-                           (run_id, t - TIME_TOL, t + TIME_TOL)).fetchall()
-    a = np.array(rows, dtype=float).reshape(-1, 4)
-    return {"x": a[:, 0], "y": a[:, 1], "r": a[:, 2], "speed": a[:, 3]}
+    """{x, y, r, speed}: numpy arrays of every grain of one run at t/tau_c = t, by atom id (empty without a
+    snapshot). Schema version 3 stores each time as one row of float32 BLOBs (db/SCHEMA.md, grain_snapshot_sets)."""
+    row = None
+    if has_table(con, GRAIN_TABLE):
+        row = con.execute(f"SELECT x_m, y_m, r_m, speed_m_s FROM {GRAIN_TABLE} WHERE run_id = ? "
+                          "AND t_tau_c BETWEEN ? AND ?", (run_id, t - TIME_TOL, t + TIME_TOL)).fetchone()
+    x, y, r, speed = ((np.frombuffer(b, dtype="<f4").astype(float) for b in row) if row
+                      else (np.zeros(0) for _ in range(4)))
+    return {"x": x, "y": y, "r": r, "speed": speed}
 
 
 class FluidGrid:
@@ -625,12 +628,12 @@ def snapshot_run(con, runs):
     among equals, else the lowest seed; without any, the smallest volume's submerged run (which then draws the
     placeholder). (None, None) without a finished submerged run."""
     done = finished_submerged(runs)
-    with_snapshots = [(r, v) for r, v in done if has_snapshot(con, "grain_snapshots", r)]
+    with_snapshots = [(r, v) for r, v in done if has_snapshot(con, GRAIN_TABLE, r)]
     for pool in (with_snapshots, done):
         if pool:
             volume = min(v["volume"] for _, v in pool)
             here = [(r, v) for r, v in pool if v["volume"] == volume]
-            return volume, min(here, key=lambda rv: (-len(snapshot_times(con, "grain_snapshots", rv[0])),
+            return volume, min(here, key=lambda rv: (-len(snapshot_times(con, GRAIN_TABLE, rv[0])),
                                                      seed_key(rv[1]["seed"])))[0]
     return None, None
 
@@ -642,7 +645,7 @@ def run_label(runs, run_id):
 
 def snapshots_figure(con, runs, study, out_dir, written):
     volume, run_id = snapshot_run(con, runs)
-    times = snapshot_times(con, "grain_snapshots", run_id) if run_id else []
+    times = snapshot_times(con, GRAIN_TABLE, run_id) if run_id else []
     title = f"study {study}: flow snapshots (cf. the paper's Fig. 2)"
     if not times:
         fig, ax = plt.subplots(figsize=(8.0, 4.0))
@@ -725,7 +728,7 @@ def front_panels(con, runs):
     for volume in sorted(by_volume):
         ranked = []
         for r in by_volume[volume]:
-            if has_snapshot(con, "grain_snapshots", r, FRONT_TIME):
+            if has_snapshot(con, GRAIN_TABLE, r, FRONT_TIME):
                 ranked.append((not has_snapshot(con, FLUID_TABLE, r, FRONT_TIME), seed_key(runs[r]["seed"]), r))
         if not ranked:
             lacking.append(volume)

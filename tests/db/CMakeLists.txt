@@ -1,7 +1,7 @@
 # The results database: SQLite layer, migrator, store (leases, ingest) and its reliability under crashes,
 # full disks and concurrent runners. Plain C++ on db/ only: no LAMMPS, no runout binary.
 add_executable(test_db test_sqlite_migrate.cpp test_store_leases.cpp test_store_ingest.cpp test_reliability.cpp
-                       test_fluid_grid.cpp)
+                       test_snapshot_storage.cpp)
 target_link_libraries(test_db PRIVATE runout_db GTest::gtest GTest::gtest_main)
 target_include_directories(test_db PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(test_db PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)

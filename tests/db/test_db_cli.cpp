@@ -101,7 +101,7 @@ TEST(DbCliMigrate, AVersionOneDatabaseIsNamedThenMigratedKeepingItsRows) {
     Connection c(db, OpenMode::readonly);
     EXPECT_EQ(schema_version(c), kSchemaVersion);
     EXPECT_EQ(c.query_int64("SELECT count(*) FROM runs"), 1);
-    EXPECT_EQ(c.query_int64("SELECT count(*) FROM grain_snapshots"), 0);
+    EXPECT_EQ(c.query_int64("SELECT count(*) FROM grain_snapshot_sets"), 0);
   }
   EXPECT_EQ(runout("status --db " + db.string()).exit_code, 0);
   const Result again = runout("migrate --db " + db.string());

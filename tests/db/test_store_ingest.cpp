@@ -5,6 +5,7 @@
 #include <map>
 
 #include "db/fluid_grid.hpp"
+#include "db/grain_set.hpp"
 #include "db_test_support.hpp"
 
 namespace runout::db::testing {
@@ -34,7 +35,7 @@ class Ingest : public ::testing::Test {
     EXPECT_EQ(row.status, "failed");
     EXPECT_NE(row.error.value_or("").find(reason_part), std::string::npos) << row.error.value_or("");
     EXPECT_FALSE(row.lease_holder.has_value());
-    for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshot_grids"})
+    for (const char* table : {"metrics", "series", "profiles", "grain_snapshot_sets", "fluid_snapshot_grids"})
       EXPECT_EQ(count(table), 0) << table;
     EXPECT_EQ(store.attempts(spec.id).back().outcome.value(), "failed");
     EXPECT_EQ(store.integrity_check(), "ok");
@@ -130,15 +131,16 @@ TEST_F(Ingest, SnapshotFilesAreIngestedAndARunWithoutThemHasNone) {
              "3,0.0024,0.0008,0.0,0.0,0\n");
   write_text(run_dir / "snapshots" / "notes.txt", "not a snapshot");
   ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
-  EXPECT_EQ(count("grain_snapshots"), 3);
+  EXPECT_EQ(count("grain_snapshot_sets"), 2);   // one row per snapshot time
   EXPECT_EQ(count("fluid_snapshot_grids"), 1);  // one row per snapshot time
-  Statement g = store.connection().prepare(
-      "SELECT x_m, y_m, r_m, speed_m_s FROM grain_snapshots WHERE run_id = ? AND t_tau_c = 3 AND grain = 2");
-  g.bind(1, spec.id);
-  ASSERT_TRUE(g.step());
-  EXPECT_DOUBLE_EQ(g.column_double(0), 0.012);
-  EXPECT_DOUBLE_EQ(g.column_double(2), 0.0009);
-  EXPECT_DOUBLE_EQ(g.column_double(3), 0.04);
+  const std::vector<GrainSnapshotSet> grains = load_grain_snapshots(store.connection(), spec.id);
+  ASSERT_EQ(grains.size(), 2u);
+  EXPECT_EQ(grains[0].t_tau_c, 0.0);
+  EXPECT_EQ(grains[1].t_tau_c, 3.0);
+  ASSERT_EQ(grains[1].grain, (std::vector<std::int32_t>{1, 2}));
+  EXPECT_EQ(grains[1].x_m[1], 0.012f);  // float32: the nearest float to the file's value
+  EXPECT_EQ(grains[1].r_m[1], 0.0009f);
+  EXPECT_EQ(grains[1].speed_m_s[1], 0.04f);
   const std::vector<FluidSnapshotGrid> fluid = load_fluid_snapshots(store.connection(), spec.id);
   ASSERT_EQ(fluid.size(), 1u);
   EXPECT_EQ(fluid[0].t_tau_c, 3.0);
@@ -157,7 +159,7 @@ TEST_F(Ingest, SnapshotFilesAreIngestedAndARunWithoutThemHasNone) {
   ASSERT_TRUE(store.acquire_lease(spec.id, runner, kLease, rerun).acquired);
   fs::remove_all(run_dir / "snapshots");
   ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
-  EXPECT_EQ(count("grain_snapshots"), 0);
+  EXPECT_EQ(count("grain_snapshot_sets"), 0);
   EXPECT_EQ(count("fluid_snapshot_grids"), 0);
 }
 

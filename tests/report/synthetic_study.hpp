@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "db/fluid_grid.hpp"
+#include "db/grain_set.hpp"
 #include "db/migrate.hpp"
 #include "db/run_files.hpp"
 #include "db/sqlite.hpp"
@@ -103,15 +104,14 @@ class SyntheticDatabase {
           q.bind(1, id).bind(2, t).bind(3, outline.first[k]).bind(4, outline.second[k]);
           q.run();
         }
-      for (const auto& [t, grains] : r.grain_snapshots)
-        for (std::size_t k = 0; k < grains.size(); ++k) {
-          auto q = connection_.prepare(
-              "INSERT INTO grain_snapshots (run_id, t_tau_c, grain, x_m, y_m, r_m, speed_m_s) "
-              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
-          q.bind(1, id).bind(2, t).bind(3, static_cast<long long>(k));
-          for (int c = 0; c < 4; ++c) q.bind(4 + c, grains[k][c]);
-          q.run();
-        }
+      for (const auto& [t, grains] : r.grain_snapshots) {
+        std::vector<db::GrainSnapshotPoint> points;
+        for (std::size_t k = 0; k < grains.size(); ++k)
+          points.push_back(
+              {t, static_cast<long long>(k), grains[k][0], grains[k][1], grains[k][2], grains[k][3]});
+        for (const db::GrainSnapshotSet& set : db::grain_sets_from_points(points, "synthetic " + id))
+          db::insert_grain_snapshot(connection_, id, set);
+      }
       for (const auto& [t, cells] : r.fluid_snapshots) {
         std::vector<db::FluidSnapshotPoint> points;
         for (const auto& cell : cells) points.push_back({t, cell[0], cell[1], cell[2], cell[3], cell[4]});

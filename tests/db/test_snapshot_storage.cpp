@@ -1,12 +1,15 @@
-// The compact fluid snapshots (db/fluid_grid.hpp, schema version 3): the float32 encoding round trip and its
-// stated precision, the grid built from a snapshot file's blocks, and the migration of a version 2 database
-// (generated here) whose fluid_snapshots rows become one grid per run and time.
+// The compact snapshots (db/blob_codec.hpp, db/fluid_grid.hpp, db/grain_set.hpp; schema version 3): the
+// float32/int32 encoding round trip and its stated precision, the grid built from a snapshot file's blocks,
+// the grain sets, and the migration of a version 2 database (generated here) whose grain_snapshots and
+// fluid_snapshots rows become one row per run and time.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
+#include "db/blob_codec.hpp"
 #include "db/fluid_grid.hpp"
+#include "db/grain_set.hpp"
 #include "db/migrate.hpp"
 #include "db_test_support.hpp"
 
@@ -17,11 +20,11 @@ namespace {
 // value, for values in float32's normal range (velocities of 1e-30 m/s and more are).
 const double kFloat32Relative = std::ldexp(1.0, -24);  // 5.96e-8
 
-TEST(FluidGrid, Float32BytesRoundTripBitForBit) {
+TEST(BlobCodec, Float32AndInt32BytesRoundTripBitForBit) {
   const std::vector<float> values = {0.0f,    -0.0f,    1.0f,   -0.02f,
                                      3.4e38f, 1.2e-38f, 1e-45f, std::numeric_limits<float>::infinity()};
   const std::string bytes = encode_float32(values);
-  EXPECT_EQ(bytes.size(), values.size() * kFluidSnapshotBytesPerValue);
+  EXPECT_EQ(bytes.size(), values.size() * kBlobBytesPerValue);
   EXPECT_EQ(bytes.size(), values.size() * 4);
   // Little-endian IEEE 754 binary32, whatever the host: 1.0f is 0x3f800000.
   EXPECT_EQ(bytes.substr(8, 4), std::string("\x00\x00\x80\x3f", 4));
@@ -32,6 +35,46 @@ TEST(FluidGrid, Float32BytesRoundTripBitForBit) {
     EXPECT_EQ(std::signbit(back[k]), std::signbit(values[k])) << k;
   }
   EXPECT_THROW(decode_float32(bytes.substr(0, 6), "test"), DbError);
+  const std::vector<std::int32_t> ids = {0, 1, -1, 2147483647, -2147483647 - 1, 305419896};
+  const std::string id_bytes = encode_int32(ids);
+  EXPECT_EQ(id_bytes.substr(20, 4), std::string("\x78\x56\x34\x12", 4));  // 0x12345678, little-endian
+  EXPECT_EQ(decode_int32(id_bytes, "test"), ids);
+}
+
+TEST(GrainSet, StoredGrainsAreTheFileWithinFloat32RoundingByAtomId) {
+  TempDir dir;
+  Connection db(dir / "r.db", OpenMode::create);
+  migrate(db);
+  db.exec("INSERT INTO runs (id, case_json, status) VALUES ('r1', '{}', 'done')");
+  std::vector<GrainSnapshotPoint> points;
+  for (const double t : {3.0, 0.0})
+    for (long long id = 40; id >= 1; --id)  // any order: sets are by time, then atom id
+      points.push_back({t, id * 7, 0.3 + 2.2 * std::sin(0.37 * id) / 3.0, 0.0014 * id / 7.0,
+                        0.0007 + 1e-5 * (id % 9) / 3.0, t * 0.11 * std::cos(1.3 * id) / 7.0});
+  for (const GrainSnapshotSet& set : grain_sets_from_points(points, "test"))
+    insert_grain_snapshot(db, "r1", set);
+  Statement size =
+      db.prepare("SELECT n, length(grain), length(x_m) FROM grain_snapshot_sets WHERE t_tau_c = 3");
+  ASSERT_TRUE(size.step());
+  EXPECT_EQ(size.column_int64(0), 40);
+  EXPECT_EQ(size.column_int64(1), 4 * 40);  // 4 bytes per value: a property of the encoding
+  EXPECT_EQ(size.column_int64(2), 4 * 40);
+
+  const std::vector<GrainSnapshotSet> sets = load_grain_snapshots(db, "r1");
+  ASSERT_EQ(sets.size(), 2u);
+  EXPECT_EQ(sets[0].t_tau_c, 0.0);
+  EXPECT_EQ(sets[1].t_tau_c, 3.0);
+  for (const GrainSnapshotPoint& p : points) {
+    const GrainSnapshotSet& set = sets[p.t_tau_c == 0.0 ? 0 : 1];
+    const std::size_t k = static_cast<std::size_t>(p.grain / 7 - 1);
+    ASSERT_EQ(set.grain[k], p.grain);
+    EXPECT_LE(std::abs(set.x_m[k] - p.x_m), kFloat32Relative * std::abs(p.x_m)) << p.grain;
+    EXPECT_LE(std::abs(set.y_m[k] - p.y_m), kFloat32Relative * std::abs(p.y_m)) << p.grain;
+    EXPECT_LE(std::abs(set.r_m[k] - p.r_m), kFloat32Relative * std::abs(p.r_m)) << p.grain;
+    EXPECT_LE(std::abs(set.speed_m_s[k] - p.speed_m_s), kFloat32Relative * std::abs(p.speed_m_s)) << p.grain;
+  }
+  std::vector<GrainSnapshotPoint> too_big = {{1.0, 2147483648LL, 0.1, 0.1, 0.001, 0.0}};
+  EXPECT_THROW(grain_sets_from_points(too_big, "test"), IngestError);
 }
 
 /// A `nx` x `ny` grid of blocks at time t: centres (x0 + i d, y0 + j d), velocities of magnitude ~scale with
@@ -145,8 +188,16 @@ TEST(FluidGrid, Version2DatabaseMigratesItsRowsIntoGrids) {
   EXPECT_THROW(require_current_schema(db), DbError);  // the read-only commands ask for `runout migrate`
   EXPECT_EQ(migrate(db), 1);
   EXPECT_EQ(schema_version(db), kSchemaVersion);
-  EXPECT_EQ(db.query_int64("SELECT count(*) FROM sqlite_schema WHERE name = 'fluid_snapshots'"), 0);
-  EXPECT_EQ(db.query_int64("SELECT count(*) FROM grain_snapshots"), 1);  // untouched
+  EXPECT_EQ(db.query_int64("SELECT count(*) FROM sqlite_schema WHERE name IN ('fluid_snapshots', "
+                           "'grain_snapshots')"),
+            0);
+  const std::vector<GrainSnapshotSet> grain_sets = load_grain_snapshots(db, "old");
+  ASSERT_EQ(grain_sets.size(), 1u);
+  EXPECT_EQ(grain_sets[0].t_tau_c, 3.0);
+  EXPECT_EQ(grain_sets[0].grain, std::vector<std::int32_t>{1});
+  EXPECT_EQ(grain_sets[0].x_m[0], 0.01f);
+  EXPECT_EQ(grain_sets[0].r_m[0], 0.0007f);
+  EXPECT_EQ(grain_sets[0].speed_m_s[0], 0.05f);
   const std::vector<FluidSnapshotGrid> grids = load_fluid_snapshots(db, "old");
   ASSERT_EQ(grids.size(), 2u);
   for (const auto& [grid, points] : {std::pair{grids[0], at0}, std::pair{grids[1], at3}}) {
