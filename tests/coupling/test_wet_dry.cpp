@@ -165,10 +165,10 @@ std::map<std::string, std::vector<double>> read_csv_columns(const std::filesyste
   return columns;
 }
 
-// The flow snapshots behind Figures 2, 8 and 9 (OUT/snapshots/, ingested as grain_snapshots and
-// fluid_snapshots): at each profile time up to t_end (0 and 1 tau_c here), every grain, whose speeds must
-// give back the translational KE of series.csv at that time (KE = sum 1/2 rho pi r^2 v^2 per metre, the disc
-// mass of case/contact_law.cpp; 8 digits written), and the fluid on a uniform coarse grid whose block
+// The flow snapshots behind Figures 2, 8 and 9 (OUT/snapshots/, ingested as grain_snapshot_sets and
+// fluid_snapshot_grids): at each profile time up to t_end (0 and 1 tau_c here), every grain, whose speeds
+// must give back the translational KE of series.csv at that time (KE = sum 1/2 rho pi r^2 v^2 per metre, the
+// disc mass of case/contact_law.cpp; 8 digits written), and the fluid on a uniform coarse grid whose block
 // velocities, fluid-weighted means of cell velocities, cannot exceed the lattice's largest speed at that
 // time.
 TEST(FlowSnapshots, GrainSpeedsGiveTheKineticEnergyAndFluidBlocksStayWithinTheLatticeMaximum) {
