@@ -238,6 +238,24 @@ std::vector<FluidSnapshotPoint> parse_fluid_snapshot_csv(const std::string& text
   return points;
 }
 
+namespace {
+
+/// Appends the snapshots of one file (grain sets or fluid grids, one per time) to a run's; a time another
+/// file already gave is an IngestError (the table holds one row per run and time).
+template <typename Snapshot>
+void append_new_times(std::vector<Snapshot>& run, std::vector<Snapshot> from_file, const char* kind,
+                      const fs::path& file) {
+  for (Snapshot& s : from_file) {
+    for (const Snapshot& earlier : run)
+      if (earlier.t_tau_c == s.t_tau_c)
+        throw IngestError(file.string() + ": a second " + kind + " snapshot at t_tau_c " +
+                          std::to_string(s.t_tau_c));
+    run.push_back(std::move(s));
+  }
+}
+
+}  // namespace
+
 RunFiles read_run_files(const fs::path& run_dir) {
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec))
@@ -262,23 +280,15 @@ RunFiles read_run_files(const fs::path& run_dir) {
     for (const fs::path& p : paths) {
       const std::string name = p.filename().string();
       if (name.rfind(run_layout::kGrainSnapshotPrefix, 0) == 0) {
-        for (GrainSnapshotSet& set :
-             grain_sets_from_points(parse_grain_snapshot_csv(read_text(p), p.string()), p.string())) {
-          for (const GrainSnapshotSet& earlier : files.grain_snapshots)
-            if (earlier.t_tau_c == set.t_tau_c)
-              throw IngestError(p.string() + ": a second grain snapshot at t_tau_c " +
-                                std::to_string(set.t_tau_c));
-          files.grain_snapshots.push_back(std::move(set));
-        }
+        append_new_times(
+            files.grain_snapshots,
+            grain_sets_from_points(parse_grain_snapshot_csv(read_text(p), p.string()), p.string()), "grain",
+            p);
       } else if (name.rfind(run_layout::kFluidSnapshotPrefix, 0) == 0) {
-        for (FluidSnapshotGrid& grid :
-             fluid_grids_from_points(parse_fluid_snapshot_csv(read_text(p), p.string()), p.string())) {
-          for (const FluidSnapshotGrid& earlier : files.fluid_snapshots)
-            if (earlier.t_tau_c == grid.t_tau_c)
-              throw IngestError(p.string() + ": a second fluid snapshot at t_tau_c " +
-                                std::to_string(grid.t_tau_c));
-          files.fluid_snapshots.push_back(std::move(grid));
-        }
+        append_new_times(
+            files.fluid_snapshots,
+            fluid_grids_from_points(parse_fluid_snapshot_csv(read_text(p), p.string()), p.string()), "fluid",
+            p);
       }
     }
   }

@@ -170,6 +170,15 @@ TEST_F(Ingest, MalformedSnapshotFailsTheRunNamingFileAndLine) {
   expect_failed_without_rows("fluid_t001.000.csv line 2 column fluid_fraction");
 }
 
+// One row per run and time: two files with blocks of one time would be two rows of one key.
+TEST_F(Ingest, TwoFluidSnapshotFilesOfOneTimeFailTheRun) {
+  write_run_files(run_dir);
+  const std::string blocks = "t_tau_c,x_m,y_m,ux_m_s,uy_m_s,fluid_fraction\n1,0.1,0.1,0,0,1\n";
+  write_text(run_dir / "snapshots" / "fluid_t001.000.csv", blocks);
+  write_text(run_dir / "snapshots" / "fluid_t1.csv", blocks);
+  expect_failed_without_rows("fluid_t1.csv: a second fluid snapshot at t_tau_c 1");
+}
+
 TEST_F(Ingest, SnapshotGrainTwiceAtOneTimeFailsTheRun) {
   write_run_files(run_dir);
   write_text(run_dir / "snapshots" / "grains_t001.000.csv",
