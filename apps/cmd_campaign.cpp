@@ -1,4 +1,5 @@
-// `runout validate|plan|run`: studies, their plan against the results database, and the runner.
+// `runout validate|plan|run|collect`: studies, their plan against the results database, the runner (local
+// child processes, or a Slurm job array: campaigns/slurm.hpp), and the ingest of finished Slurm tasks.
 #include <unistd.h>
 
 #include <filesystem>
@@ -7,6 +8,7 @@
 
 #include "apps/commands.hpp"
 #include "campaigns/runner.hpp"
+#include "campaigns/slurm.hpp"
 #include "campaigns/study.hpp"
 #include "common/errors.hpp"
 #include "db/store.hpp"
@@ -42,7 +44,38 @@ struct StudyArgs {
   bool no_column_cache = false;
   bool replace_study = false;
   double progress_interval_s = 300.0;
+  // The executor (docs/CLUSTER.md): "local" (child processes here) or "slurm" (one job array).
+  std::string executor = "local";
+  int ranks_per_run = 0;  // 0: not given (the study's run.mpi_ranks)
+  int array_limit = 0;    // 0: not given (no throttle)
+  std::string partition, time_limit;
+  bool no_wait = false;
+  std::string study_name;  // collect --study
 };
+
+/// The executor flags, checked: an InputError naming the flag and its value (exit 2), before anything runs.
+void check_executor_flags(const StudyArgs& a, bool given_ranks, bool given_limit) {
+  if (a.executor != "local" && a.executor != "slurm")
+    throw InputError("--executor", a.executor, "local or slurm");
+  if (given_ranks && a.ranks_per_run < 1)
+    throw InputError("--ranks-per-run", std::to_string(a.ranks_per_run), "at least 1");
+  if (given_limit && a.array_limit < 1)
+    throw InputError("--array-limit", std::to_string(a.array_limit), "at least 1 (tasks at once)");
+  if (a.executor == "local") {
+    struct Given {
+      bool given;
+      const char* flag;
+      std::string value;
+    };
+    const Given slurm_only[] = {{given_limit, "--array-limit", std::to_string(a.array_limit)},
+                                {!a.partition.empty(), "--partition", a.partition},
+                                {!a.time_limit.empty(), "--time", a.time_limit},
+                                {a.no_wait, "--no-wait", "true"},
+                                {given_ranks, "--ranks-per-run", std::to_string(a.ranks_per_run)}};
+    for (const Given& g : slurm_only)
+      if (g.given) throw InputError(g.flag, g.value, "only with --executor slurm (the executor is local)");
+  }
+}
 
 /// Loads the study; prints the error and returns nullptr on bad input.
 std::unique_ptr<campaigns::Study> load(const std::string& path) {
@@ -79,14 +112,19 @@ int validate(const StudyArgs& a) {
   return kExitOk;
 }
 
-int plan(const StudyArgs& a) {
+int plan(const StudyArgs& a, bool given_ranks) {
+  if (given_ranks && a.ranks_per_run < 1) {
+    std::cerr << "runout: error: "
+              << InputError("--ranks-per-run", std::to_string(a.ranks_per_run), "at least 1").what() << "\n";
+    return kExitBadInput;
+  }
   const auto study = load(a.study_path);
   if (!study) return kExitBadInput;
   if (!check_db_path(a.db_path)) return kExitBadInput;
   try {
     campaigns::CapabilityProbe probe(this_executable());
     const auto entries = campaigns::plan_study(*study, a.db_path, this_code(), a.rerun_stale, probe);
-    campaigns::print_plan(*study, entries, std::cout);
+    campaigns::print_plan(*study, entries, std::cout, a.ranks_per_run);
   } catch (const db::DbError& e) {
     std::cerr << "runout: error: " << e.what() << "\n";
     return kExitBadInput;
@@ -94,7 +132,13 @@ int plan(const StudyArgs& a) {
   return kExitOk;
 }
 
-int run(const StudyArgs& a) {
+int run(const StudyArgs& a, bool given_ranks, bool given_limit) {
+  try {
+    check_executor_flags(a, given_ranks, given_limit);
+  } catch (const InputError& e) {
+    std::cerr << "runout: error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
   const auto study = load(a.study_path);
   if (!study) return kExitBadInput;
   if (!check_db_path(a.db_path)) return kExitBadInput;
@@ -126,6 +170,21 @@ int run(const StudyArgs& a) {
     return kExitBadInput;
   }
   try {
+    if (a.executor == "slurm") {
+      campaigns::SlurmOptions slurm;
+      slurm.ranks_per_run = a.ranks_per_run;
+      slurm.array_limit = a.array_limit;
+      slurm.partition = a.partition;
+      slurm.time_limit = a.time_limit;
+      slurm.wait = !a.no_wait;
+      const campaigns::RunSummary s = campaigns::run_study_on_slurm(*study, opt, slurm, std::cout);
+      std::cout << "runout run: " << s.executed << " run(s) submitted to Slurm: " << s.done << " done, "
+                << s.failed << " failed, " << s.unfinished
+                << " ended unfinished (cancelled or preempted: run again to resubmit, resuming); "
+                << s.not_available << " not available in this build\n";
+      if (s.interrupted) return 130;
+      return s.failed > 0 || s.unfinished > 0 ? kExitFailed : kExitOk;
+    }
     const campaigns::RunSummary s = campaigns::run_study(*study, opt, std::cout);
     std::cout << "runout run: " << s.executed << " run(s) executed: " << s.done << " done, " << s.failed
               << " failed; " << s.not_available << " not available in this build\n";
@@ -139,6 +198,35 @@ int run(const StudyArgs& a) {
     std::cerr << "runout: error: " << e.what() << "\n";
     return kExitFailed;
   } catch (const fs::filesystem_error& e) {
+    std::cerr << "runout: error: " << e.what() << "\n";
+    return kExitFailed;
+  } catch (const std::runtime_error& e) {  // the Slurm executor: sbatch missing or refusing the job
+    std::cerr << "runout: error: " << e.what() << "\n";
+    return kExitFailed;
+  }
+}
+
+int collect(const StudyArgs& a) {
+  std::error_code ec;
+  if (!fs::exists(a.db_path, ec)) {
+    std::cerr << "runout: error: --db: no results database at " << a.db_path << "\n";
+    return kExitBadInput;
+  }
+  const fs::path work = a.work_dir.empty() ? campaigns::default_work_dir(a.db_path) : fs::path(a.work_dir);
+  try {
+    db::Store store(a.db_path, db::OpenMode::existing);
+    if (!a.study_name.empty() && !store.study(a.study_name)) {
+      std::cerr << "runout: error: --study = \"" << a.study_name << "\": no such study in " << a.db_path
+                << "\n";
+      return kExitBadInput;
+    }
+    const campaigns::CollectSummary c =
+        campaigns::collect_slurm_runs(store, work, this_code(), a.study_name, std::cout);
+    std::cout << "runout collect: " << c.done << " ingested, " << c.failed << " failed, " << c.interrupted
+              << " ended unfinished (released: `runout run --executor slurm` resubmits them), " << c.waiting
+              << " still queued or running in Slurm\n";
+    return c.failed > 0 ? kExitFailed : kExitOk;
+  } catch (const db::DbError& e) {
     std::cerr << "runout: error: " << e.what() << "\n";
     return kExitFailed;
   }
@@ -162,7 +250,10 @@ std::vector<Command> add_campaign_commands(CLI::App& app) {
   p.app->add_option("study", args->study_path, "study JSON")->required();
   p.app->add_option("--db", args->db_path, "results database (read if it exists; never created)")->required();
   p.app->add_flag("--rerun-stale", args->rerun_stale, "plan to rerun runs done by another code version");
-  p.run = [args] { return plan(*args); };
+  auto* plan_ranks =
+      p.app->add_option("--ranks-per-run", args->ranks_per_run,
+                        "MPI ranks per run: core-hours charged = ranks x the one-core estimate");
+  p.run = [args, plan_ranks] { return plan(*args, plan_ranks->count() > 0); };
   commands.push_back(p);
 
   Command r;
@@ -196,8 +287,31 @@ std::vector<Command> add_campaign_commands(CLI::App& app) {
   r.app->add_flag("--replace-study", args->replace_study,
                   "replace a study of the same name registered with another definition (default: refuse, "
                   "exit 2); runs no longer in it leave the study, their results stay");
-  r.run = [args] { return run(*args); };
+  r.app->add_option("--executor", args->executor,
+                    "local (default: child processes here) or slurm (one job array; docs/CLUSTER.md)");
+  auto* ranks =
+      r.app->add_option("--ranks-per-run", args->ranks_per_run,
+                        "slurm: MPI ranks per run, through srun (default: the study's run.mpi_ranks)");
+  auto* limit = r.app->add_option("--array-limit", args->array_limit,
+                                  "slurm: at most this many tasks at once (--array=...%K)");
+  r.app->add_option("--partition", args->partition, "slurm: sbatch --partition");
+  r.app->add_option("--time", args->time_limit,
+                    "slurm: sbatch --time per task (Slurm's format, e.g. 04:00:00)");
+  r.app->add_flag("--no-wait", args->no_wait,
+                  "slurm: submit and return; `runout collect` ingests the runs once their tasks end");
+  r.run = [args, ranks, limit] { return run(*args, ranks->count() > 0, limit->count() > 0); };
   commands.push_back(r);
+
+  Command c;
+  c.app =
+      app.add_subcommand("collect",
+                         "Ingest the run directories of finished Slurm tasks (each once), without waiting; "
+                         "release those Slurm no longer lists");
+  c.app->add_option("--db", args->db_path, "results database")->required();
+  c.app->add_option("--study", args->study_name, "only this study's runs");
+  c.app->add_option("--work", args->work_dir, "work directory (default: next to the database, <stem>.runs/)");
+  c.run = [args] { return collect(*args); };
+  commands.push_back(c);
   return commands;
 }
 

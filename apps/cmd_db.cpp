@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "campaigns/slurm.hpp"
 #include "db/migrate.hpp"
 #include "db/store.hpp"
 #include "runout_git_version.hpp"  // RUNOUT_GIT_COMMIT, RUNOUT_SIMULATION_CODE: what makes a done run stale
@@ -77,7 +78,63 @@ std::string attention(const db::RunRow& run, const std::string& status, double n
   return "";
 }
 
+/// squeue's view, asked once and only when some run is held by a Slurm task.
+struct LazyQueue {
+  std::optional<campaigns::QueueSnapshot> snapshot;
+  const campaigns::QueueSnapshot& get() {
+    if (!snapshot) snapshot = campaigns::query_queue();
+    return *snapshot;
+  }
+};
+
+/// The study's runs submitted to Slurm and not yet ingested (docs/CLUSTER.md): queued or running as squeue
+/// lists them; ended ones as sacct records them (where accounting is on), for `runout collect` to ingest.
+void print_slurm_runs(const std::vector<db::RunRow>& runs, LazyQueue& queue) {
+  std::vector<std::pair<const db::RunRow*, std::string>> held;
+  for (const db::RunRow& run : runs)
+    if (run.status == "running")
+      if (auto task = campaigns::slurm_task_of(run.lease_holder)) held.emplace_back(&run, *task);
+  if (held.empty()) return;
+  const campaigns::QueueSnapshot& q = queue.get();
+  std::vector<std::string> ended;
+  for (const auto& [run, task] : held)
+    if (q.available && !q.state_by_task.count(task)) ended.push_back(task);
+  std::string accounting_why;
+  const auto accounting = campaigns::query_accounting(ended, accounting_why);
+  std::map<std::string, int> counts;
+  std::vector<std::string> lines;
+  for (const auto& [run, task] : held) {
+    std::string state;
+    if (!q.available) {
+      state = "unknown";
+    } else if (auto it = q.state_by_task.find(task); it != q.state_by_task.end()) {
+      state = it->second == "PENDING" ? "queued" : it->second == "RUNNING" ? "running" : it->second;
+    } else {
+      const auto a = accounting.find(task);
+      const bool failed = a != accounting.end() && a->second.rfind("COMPLETED", 0) != 0;
+      state = failed ? "failed (sacct: " + a->second + ")" : "ended";
+    }
+    ++counts[state.substr(0, state.find(' '))];
+    lines.push_back(run->id.substr(0, 12) + "  " + labels_text(run->labels_json) + "  Slurm task " + task +
+                    ": " + state);
+  }
+  std::cout << "  in Slurm, not yet ingested (" << held.size() << "):";
+  bool first = true;
+  for (const auto& [state, n] : counts) {
+    std::cout << (first ? " " : ", ") << state << " " << n;
+    first = false;
+  }
+  std::cout << "\n";
+  if (!q.available)
+    std::cout << "    " << q.why << ": the database view only (runs held by Slurm tasks show as running)\n";
+  else if (!ended.empty())
+    std::cout << "    ended tasks: `runout collect --db DB` ingests them or releases them for resubmission"
+              << (accounting_why.empty() ? "" : " (" + accounting_why + ")") << "\n";
+  for (const std::string& line : lines) std::cout << "    " << line << "\n";
+}
+
 int print_status(const db::Store& store, const std::string& study_name) {
+  LazyQueue queue;
   std::vector<db::StudyRow> studies = store.studies();
   if (!study_name.empty()) {
     const auto it =
@@ -130,6 +187,7 @@ int print_status(const db::Store& store, const std::string& study_name) {
       std::cout << "  stale (" << runs_text(n) << "): done by " << made_by << ", this build is commit "
                 << RUNOUT_GIT_COMMIT << ", simulation code " << RUNOUT_SIMULATION_CODE
                 << "; kept (`runout run --rerun-stale` reruns them)\n";
+    print_slurm_runs(runs, queue);
     if (!lines.empty()) {
       std::cout << "  needs attention:\n";
       for (const std::string& line : lines) std::cout << "    " << line << "\n";

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <thread>
 
+#include "campaigns/blocked_signals.hpp"
 #include "campaigns/child_process.hpp"
 #include "case/case_identity.hpp"
 #include "case/case_spec.hpp"
@@ -107,9 +108,6 @@ std::vector<PlanEntry> plan_study(const Study& study, const fs::path& db_path, c
   return plan;
 }
 
-namespace {
-
-/// "volume_cm3=10000 fluid=none seed=1": the varied values in the study's dimension order.
 std::string labels_text(const nlohmann::json& labels, const std::vector<std::string>& order) {
   std::string s;
   for (const auto& key : order) {
@@ -119,6 +117,8 @@ std::string labels_text(const nlohmann::json& labels, const std::vector<std::str
   }
   return s.empty() ? "(base)" : s;
 }
+
+namespace {
 
 const char* action_text(db::Action a) {
   switch (a) {
@@ -158,7 +158,8 @@ std::string estimate_number(double v) {
 }
 }  // namespace
 
-void print_plan(const Study& study, const std::vector<PlanEntry>& plan, std::ostream& out) {
+void print_plan(const Study& study, const std::vector<PlanEntry>& plan, std::ostream& out,
+                int ranks_per_run) {
   std::map<std::string, int> counts;
   out << "study " << study.name << ": " << plan.size() << " runs\n";
   out << "  #   run id        status         action  labels  -- why\n";
@@ -173,16 +174,22 @@ void print_plan(const Study& study, const std::vector<PlanEntry>& plan, std::ost
   out << "\n";
   // The cost model of case/estimate.cpp (docs/PERFORMANCE.md's one-core rates), per run and in total.
   double total_core_hours = 0.0, total_memory = 0.0, run_core_hours = 0.0, peak_memory = 0.0;
-  out << "estimate (one core per run):\n";
+  const double ranks = ranks_per_run > 0 ? ranks_per_run : 1.0;
+  if (ranks_per_run > 0)
+    out << "estimate (" << ranks_per_run
+        << " rank(s) per run: core-h = ranks x the one-core estimate, no parallel speed-up assumed):\n";
+  else
+    out << "estimate (one core per run):\n";
   for (const auto& e : plan) {
     const RunEstimate& x = e.run->estimate;
-    total_core_hours += x.core_hours;
+    const double core_hours = ranks * x.core_hours;
+    total_core_hours += core_hours;
     total_memory += x.memory_bytes;
     peak_memory = std::max(peak_memory, x.memory_bytes);
-    if (e.action == db::Action::run) run_core_hours += x.core_hours;
+    if (e.action == db::Action::run) run_core_hours += core_hours;
     out << "  " << std::setw(3) << std::left << e.run->position << " " << e.run->id.substr(0, 12) << "  "
         << estimate_number(x.grains) << " grains, " << estimate_number(x.lattice_cells) << " cells, "
-        << estimate_number(x.core_hours) << " core-h, " << estimate_number(x.memory_bytes / kMiB) << " MiB\n";
+        << estimate_number(core_hours) << " core-h, " << estimate_number(x.memory_bytes / kMiB) << " MiB\n";
   }
   out << "estimate total: " << estimate_number(total_core_hours) << " core-h ("
       << estimate_number(run_core_hours) << " in the runs to do), memory "
@@ -195,36 +202,110 @@ void print_plan(const Study& study, const std::vector<PlanEntry>& plan, std::ost
 
 namespace {
 
-/// Blocks SIGINT/SIGTERM/SIGHUP for the runner's lifetime (they are polled, not handled asynchronously:
-/// no handler, no global flag); restores the mask on exit.
-class BlockedSignals {
- public:
-  BlockedSignals() {
-    sigemptyset(&set_);
-    sigaddset(&set_, SIGINT);
-    sigaddset(&set_, SIGTERM);
-    sigaddset(&set_, SIGHUP);
-    sigprocmask(SIG_BLOCK, &set_, &old_);
-  }
-  ~BlockedSignals() {
-    // Discard what arrived, so that unblocking does not kill us after a clean shutdown.
-    timespec zero{0, 0};
-    while (sigtimedwait(&set_, nullptr, &zero) > 0) {
-    }
-    sigprocmask(SIG_SETMASK, &old_, nullptr);
-  }
-  BlockedSignals(const BlockedSignals&) = delete;
-  BlockedSignals& operator=(const BlockedSignals&) = delete;
-  /// The pending signal, if any (consumed).
-  int pending() {
-    timespec zero{0, 0};
-    const int s = sigtimedwait(&set_, nullptr, &zero);
-    return s > 0 ? s : 0;
-  }
+/// The checkpoint an earlier attempt left in `dir`, when this attempt can continue from it: complete, its
+/// input.json byte-identical to `input_text`, and written for this case, code, rank count and thread count
+/// (a child refuses any other with exit 2; then the attempt starts afresh instead).
+std::optional<CheckpointInfo> resumable_checkpoint(const fs::path& dir, const PlannedRun& spec,
+                                                   const std::string& input_text,
+                                                   const std::string& simulation_code, int mpi_ranks) {
+  std::ifstream in(dir / run_layout::kInputFile, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream have;
+  have << in.rdbuf();
+  if (have.str() != input_text) return std::nullopt;
+  std::optional<CheckpointInfo> ckpt = find_checkpoint(dir);
+  if (!ckpt) return std::nullopt;
+  const CheckpointIdentity id{spec.id, code_key(simulation_code), mpi_ranks, child_omp_threads()};
+  if (!checkpoint_mismatch(*ckpt, id).empty()) return std::nullopt;
+  return ckpt;
+}
 
- private:
-  sigset_t set_{}, old_{};
-};
+}  // namespace
+
+int child_omp_threads() {
+  const char* omp = std::getenv("OMP_NUM_THREADS");
+  return omp && std::atoi(omp) > 0 ? std::atoi(omp) : 1;
+}
+
+std::optional<CheckpointInfo> prepare_run_directory(const fs::path& dir, const PlannedRun& spec,
+                                                    const std::string& simulation_code, int mpi_ranks) {
+  std::error_code ec;
+  const fs::path input = dir / run_layout::kInputFile;
+  const std::string input_text = spec.resolved_case.dump(2) + "\n";
+  std::optional<CheckpointInfo> resume =
+      resumable_checkpoint(dir, spec, input_text, simulation_code, mpi_ranks);
+  if (resume) {
+    // Outputs of an earlier attempt must not be ingested: all go but the checkpoint, the input, and the
+    // fluid fields and flow snapshots written before the checkpoint (the resumed run does not write those
+    // again; it rewrites, identically, any of a later time, one file per time).
+    std::vector<fs::path> stale;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      const bool fields = name.rfind(run_layout::kFluidFieldPrefix, 0) == 0 &&
+                          e.path().extension() == run_layout::kFluidFieldExtension;
+      const bool snapshots = name == run_layout::kSnapshotsDir && e.is_directory();
+      if (name != run_layout::kCheckpointDir && name != run_layout::kInputFile && !fields && !snapshots)
+        stale.push_back(e.path());
+    }
+    for (const auto& p : stale) fs::remove_all(p, ec);
+  } else {
+    fs::remove_all(dir, ec);  // outputs of an earlier attempt must not be ingested
+    fs::create_directories(dir);
+    std::ofstream out(input);
+    out << input_text;
+    if (!out) throw std::runtime_error("cannot write " + input.string());
+  }
+  return resume;
+}
+
+std::vector<std::string> simulate_arguments(const RunnerOptions& options, const fs::path& dir, bool resume) {
+  std::vector<std::string> argv = {options.executable.string(),
+                                   "simulate",
+                                   (dir / run_layout::kInputFile).string(),
+                                   "--out",
+                                   dir.string(),
+                                   "--quiet"};
+  if (options.share_columns) {
+    argv.push_back("--column-dir");
+    argv.push_back((options.work_dir / run_layout::kWorkColumnsDir).string());
+  }
+  if (resume) argv.push_back("--resume");
+  return argv;
+}
+
+std::string failure_text(const fs::path& dir, std::string why, bool diagnose) {
+  // The first line is what `runout status` shows: the diagnosis and the file it is in; the stderr tail
+  // follows for `runout show`.
+  std::error_code ec;
+  std::string tail;
+  if (fs::exists(dir, ec)) {
+    const FailureDiagnosis d = diagnose ? diagnose_failure(dir) : FailureDiagnosis{};
+    if (!d.line.empty()) why = d.line + " (" + why + "; log " + d.log.string() + ")";
+    tail = tail_of_file(dir / run_layout::kStderrLog);
+  } else {
+    tail = "(run directory " + dir.string() + " is gone)";
+  }
+  if (!tail.empty()) why += "\n" + tail;
+  return why;
+}
+
+void register_study_runs(db::Store& store, const Study& study, bool replace_study, const std::string& runner,
+                         const std::string& executor, std::ostream& log) {
+  db::StudyRecord rec{study.name, study.description, canonical_json(study.definition),
+                      study.definition_sha256};
+  std::vector<db::RunSpec> specs;
+  for (const auto& r : study.runs)
+    specs.push_back({r.id, canonical_json(r.resolved_case), canonical_json(r.labels)});
+  std::int64_t left = 0;
+  const int added = store.register_study(rec, specs, replace_study, &left);
+  log << "runout run: study " << study.name << ", " << study.runs.size() << " runs (" << added
+      << " new to the database), runner " << runner << ", " << executor << "\n";
+  if (left > 0)
+    log << "runout run: " << left << " run(s) left study " << study.name
+        << " (no longer in its definition; their results stay in the database)\n";
+}
+
+namespace {
 
 struct ActiveRun {
   const PlannedRun* run = nullptr;
@@ -286,20 +367,9 @@ class Runner {
 
  private:
   void register_study() {
-    db::StudyRecord rec{study_.name, study_.description, canonical_json(study_.definition),
-                        study_.definition_sha256};
-    std::vector<db::RunSpec> specs;
-    for (const auto& r : study_.runs) {
-      specs.push_back({r.id, canonical_json(r.resolved_case), canonical_json(r.labels)});
-      by_id_[r.id] = &r;
-    }
-    std::int64_t left = 0;
-    const int added = store_.register_study(rec, specs, opt_.replace_study, &left);
-    log_ << "runout run: study " << study_.name << ", " << study_.runs.size() << " runs (" << added
-         << " new to the database), runner " << runner_id_ << ", " << opt_.jobs << " job(s)\n";
-    if (left > 0)
-      log_ << "runout run: " << left << " run(s) left study " << study_.name
-           << " (no longer in its definition; their results stay in the database)\n";
+    for (const auto& r : study_.runs) by_id_[r.id] = &r;
+    register_study_runs(store_, study_, opt_.replace_study, runner_id_, std::to_string(opt_.jobs) + " job(s)",
+                        log_);
   }
 
   /// Leases and starts the next run in study order; false when none can be leased now (waiting is set when
@@ -340,27 +410,6 @@ class Runner {
     return false;
   }
 
-  /// The checkpoint an earlier attempt left in `dir`, when this attempt can continue from it: complete, its
-  /// input.json byte-identical to `input_text`, and written for this case, code, rank count and thread count
-  /// (a child refuses any other with exit 2; then the attempt starts afresh instead).
-  std::optional<CheckpointInfo> resumable_checkpoint(const fs::path& dir, const PlannedRun& spec,
-                                                     const std::string& input_text) const {
-    std::ifstream in(dir / run_layout::kInputFile, std::ios::binary);
-    if (!in) return std::nullopt;
-    std::ostringstream have;
-    have << in.rdbuf();
-    if (have.str() != input_text) return std::nullopt;
-    std::optional<CheckpointInfo> ckpt = find_checkpoint(dir);
-    if (!ckpt) return std::nullopt;
-    // The child's OpenMP threads: OMP_NUM_THREADS as the runner passes it on (1 when unset, see below).
-    const char* omp = std::getenv("OMP_NUM_THREADS");
-    const int threads = omp && std::atoi(omp) > 0 ? std::atoi(omp) : 1;
-    const CheckpointIdentity id{spec.id, code_key(opt_.code.simulation_code), study_.settings.mpi_ranks,
-                                threads};
-    if (!checkpoint_mismatch(*ckpt, id).empty()) return std::nullopt;
-    return ckpt;
-  }
-
   void start(const PlannedRun& spec, const db::LeaseResult& lease) {
     ActiveRun a;
     a.run = &spec;
@@ -376,44 +425,14 @@ class Runner {
     ++summary_.executed;
     std::optional<CheckpointInfo> resume;
     try {
-      std::error_code ec;
-      const fs::path input = a.dir / run_layout::kInputFile;
-      const std::string input_text = spec.resolved_case.dump(2) + "\n";
-      resume = resumable_checkpoint(a.dir, spec, input_text);
-      if (resume) {
-        // Outputs of an earlier attempt must not be ingested: all go but the checkpoint, the input, and the
-        // fluid fields and flow snapshots written before the checkpoint (the resumed run does not write those
-        // again; it rewrites, identically, any of a later time, one file per time).
-        std::vector<fs::path> stale;
-        for (const auto& e : fs::directory_iterator(a.dir)) {
-          const std::string name = e.path().filename().string();
-          const bool fields = name.rfind(run_layout::kFluidFieldPrefix, 0) == 0 &&
-                              e.path().extension() == run_layout::kFluidFieldExtension;
-          const bool snapshots = name == run_layout::kSnapshotsDir && e.is_directory();
-          if (name != run_layout::kCheckpointDir && name != run_layout::kInputFile && !fields && !snapshots)
-            stale.push_back(e.path());
-        }
-        for (const auto& p : stale) fs::remove_all(p, ec);
-      } else {
-        fs::remove_all(a.dir, ec);  // outputs of an earlier attempt must not be ingested
-        fs::create_directories(a.dir);
-        std::ofstream out(input);
-        out << input_text;
-        if (!out) throw std::runtime_error("cannot write " + input.string());
-      }
+      resume = prepare_run_directory(a.dir, spec, opt_.code.simulation_code, study_.settings.mpi_ranks);
       SpawnSpec s;
       if (study_.settings.mpi_ranks > 1) {
         s.argv = {"mpirun", "-np", std::to_string(study_.settings.mpi_ranks)};
         s.env = {{"OMPI_ALLOW_RUN_AS_ROOT", "1"}, {"OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1"}};
       }
-      for (const std::string& arg : {opt_.executable.string(), std::string("simulate"), input.string(),
-                                     std::string("--out"), a.dir.string(), std::string("--quiet")})
-        s.argv.push_back(arg);
-      if (opt_.share_columns) {
-        s.argv.push_back("--column-dir");
-        s.argv.push_back((opt_.work_dir / run_layout::kWorkColumnsDir).string());
-      }
-      if (resume) s.argv.push_back("--resume");
+      for (std::string& arg : simulate_arguments(opt_, a.dir, resume.has_value()))
+        s.argv.push_back(std::move(arg));
       a.resumed = resume.has_value();
       s.env_defaults = {{"OMP_NUM_THREADS", "1"}};
       s.env.emplace_back("RUNOUT_PROGRESS_FILE", (a.dir / run_layout::kProgressFile).string());
@@ -497,19 +516,7 @@ class Runner {
     } else {
       why = "exit status " + std::to_string(status);
     }
-    // The first line is what `runout status` shows: the diagnosis and the file it is in; the stderr tail
-    // follows for `runout show`.
-    std::error_code ec;
-    std::string tail;
-    if (fs::exists(a.dir, ec)) {
-      // A timeout is its own reason: whatever the child last wrote is not why it stopped.
-      const FailureDiagnosis d = a.timed_out ? FailureDiagnosis{} : diagnose_failure(a.dir);
-      if (!d.line.empty()) why = d.line + " (" + why + "; log " + d.log.string() + ")";
-      tail = tail_of_file(a.dir / run_layout::kStderrLog);
-    } else {
-      tail = "(run directory " + a.dir.string() + " is gone)";
-    }
-    if (!tail.empty()) why += "\n" + tail;
+    why = failure_text(a.dir, why, !a.timed_out);
     store_.fail(a.run->id, runner_id_, end, why, a.dir.string());
     ++summary_.failed;
     say("FAIL", *a.run, why.substr(0, why.find('\n')));

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "campaigns/study.hpp"
+#include "case/checkpoint_manifest.hpp"
 #include "db/store.hpp"
 
 namespace runout::campaigns {
@@ -60,7 +61,10 @@ struct PlanEntry {
 /// or changes it).
 std::vector<PlanEntry> plan_study(const Study& study, const std::filesystem::path& db_path,
                                   const db::CodeVersion& code, bool rerun_stale, CapabilityProbe& probe);
-void print_plan(const Study& study, const std::vector<PlanEntry>& plan, std::ostream& out);
+/// The plan, then the estimate per run and in total: core-hours (times `ranks_per_run` when > 0: what a
+/// cluster charges for runs on that many ranks, no parallel speed-up assumed) and memory.
+void print_plan(const Study& study, const std::vector<PlanEntry>& plan, std::ostream& out,
+                int ranks_per_run = 0);
 
 /// The estimated cost of a run (case/estimate.hpp, the estimate `runout plan` prints and the default timeout
 /// is derived from): DEM atom-steps and, submerged, lattice node updates, preparation included, and the
@@ -85,12 +89,43 @@ struct FailureDiagnosis {
 };
 FailureDiagnosis diagnose_failure(const std::filesystem::path& run_dir);
 
+/// "volume_cm3=10000 fluid=none seed=1": a run's varied values in the study's dimension order.
+std::string labels_text(const nlohmann::json& labels, const std::vector<std::string>& order);
+
+/// The OpenMP threads a child runs with: OMP_NUM_THREADS as the runner passes it on (1 when unset; a
+/// checkpoint records its thread count, so a resume needs the same).
+int child_omp_threads();
+
+/// Makes `dir` ready for an attempt at `spec`: when an earlier attempt left a checkpoint this attempt can
+/// continue from (its input.json byte-identical, written for this case, simulation code, `mpi_ranks` and
+/// child_omp_threads()), the earlier outputs go but the checkpoint, the input and what was written before the
+/// checkpoint, and the checkpoint is returned (the child is then run with --resume); otherwise the directory
+/// is emptied and receives input.json. Throws std::runtime_error when input.json cannot be written.
+std::optional<CheckpointInfo> prepare_run_directory(const std::filesystem::path& dir, const PlannedRun& spec,
+                                                    const std::string& simulation_code, int mpi_ranks);
+
+/// `runout simulate DIR/input.json --out DIR --quiet [--column-dir WORK/columns] [--resume]`, the executable
+/// first: what a child runs, locally or as a Slurm task.
+std::vector<std::string> simulate_arguments(const RunnerOptions& options, const std::filesystem::path& dir,
+                                            bool resume);
+
+/// A failed run's error text: `why` (exit status, signal, timeout), led by the diagnosis line of the run
+/// directory when `diagnose`, then the tail of its stderr.
+std::string failure_text(const std::filesystem::path& dir, std::string why, bool diagnose);
+
+/// Registers the study and its runs in the store (db::StudyConflict when its name is held by another
+/// definition and !replace_study) and says so in the log.
+void register_study_runs(db::Store& store, const Study& study, bool replace_study, const std::string& runner,
+                         const std::string& executor, std::ostream& log);
+
 struct RunSummary {
   int executed = 0;  // children started by this runner
   int done = 0;      // of those, ingested
   int failed = 0;
   int not_available = 0;
   bool interrupted = false;  // SIGINT/SIGTERM: children stopped, leases released
+  int unfinished = 0;        // Slurm executor: tasks that ended without an exit status (cancelled, preempted)
+  int still_queued = 0;      // Slurm executor: tasks left in Slurm when the wait was interrupted
 };
 
 /// Registers the study, then runs every run it can lease (each at most once per invocation) with `jobs`

@@ -566,6 +566,35 @@ bool Store::release(const std::string& run_id, const std::string& runner_id) {
   return true;
 }
 
+bool Store::hand_over(const std::string& run_id, const std::string& from_runner, const std::string& to_runner,
+                      double lease_s) {
+  Transaction tx(connection_);
+  connection_.prepare(std::string("UPDATE runs SET claimed_by = ?, lease_expires = ? WHERE ") + kHeldBy)
+      .bind(1, to_runner)
+      .bind(2, now() + lease_s)
+      .bind(3, run_id)
+      .bind(4, from_runner)
+      .run();
+  if (connection_.changes() != 1) return false;
+  connection_.prepare("UPDATE run_attempts SET runner = ? WHERE run_id = ? AND outcome IS NULL")
+      .bind(1, to_runner)
+      .bind(2, run_id)
+      .run();
+  tx.commit();
+  return true;
+}
+
+std::vector<RunRow> Store::runs_leased_to(const std::string& prefix) const {
+  // substr, not LIKE: a prefix with '_' or '%' in it must match literally.
+  Statement s = connection_.prepare(std::string("SELECT ") + kRunColumns +
+                                    " FROM runs r WHERE r.status = 'running' AND "
+                                    "substr(r.claimed_by, 1, length(?1)) = ?1 ORDER BY r.id");
+  s.bind(1, prefix);
+  std::vector<RunRow> rows;
+  while (s.step()) rows.push_back(run_from(s));
+  return rows;
+}
+
 bool Store::set_not_available(const std::string& run_id, const std::string& reason) {
   Transaction tx(connection_);
   const double t = now();

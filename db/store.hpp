@@ -203,6 +203,13 @@ class Store {
   /// successful attempt, if any, are kept (their commit is in provenance_json).
   bool fail(const std::string& run_id, const std::string& runner_id, const RunEnd& end,
             const std::string& error, const std::string& run_dir = "");
+  /// Passes the lease from `from_runner` to `to_runner` for `lease_s` seconds, and names the new holder in
+  /// the open attempt's runner column (a Slurm task, "slurm:JOB_INDEX": its job id and array index are the
+  /// attempt's provenance). False (nothing changed) when `from_runner` does not hold the lease.
+  bool hand_over(const std::string& run_id, const std::string& from_runner, const std::string& to_runner,
+                 double lease_s);
+  /// The running runs whose lease holder starts with `prefix` (e.g. every run held by a Slurm task), by id.
+  std::vector<RunRow> runs_leased_to(const std::string& prefix) const;
   /// A graceful interrupt: the lease ends now, so the run is interrupted and can be leased again; the
   /// attempt's outcome is interrupted. False when the lease was lost.
   bool release(const std::string& run_id, const std::string& runner_id);
