@@ -18,6 +18,11 @@ set -euo pipefail
 #   python3-vtk9                      - a real VTK reader for the test of lbmcore's .vti output (ParaView reads the same)
 #   libvalijson-dev                   - JSON Schema validation of study files (campaigns/study.schema.json)
 #   python3-matplotlib                - the report's figures (report/figures.py reads the results database)
+#   slurmctld slurmd slurm-client munge - a real Slurm for the test of `runout run --executor slurm` (ctest label
+#                                       slurm): the test starts a private single-node Slurm and munged in a
+#                                       temporary directory (22.05.8 in Debian 12) and never uses or configures
+#                                       the system's (on a machine with systemd the packages enable their own
+#                                       services, as any install of them does; docs/CLUSTER.md)
 packages=(
   build-essential cmake pkg-config
   liblammps-dev lammps
@@ -28,6 +33,7 @@ packages=(
   libgtest-dev libcli11-dev
   python3 python3-vtk9
   libvalijson-dev python3-matplotlib
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

@@ -122,3 +122,20 @@ target_link_libraries(test_cli_hardening PRIVATE GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_cli_hardening PRIVATE RUNOUT_EXE="$<TARGET_FILE:runout>")
 add_dependencies(test_cli_hardening runout)
 gtest_discover_tests(test_cli_hardening PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
+
+# The executor flags and `runout collect` at the command line, without a Slurm (issue 17).
+add_executable(test_cli_executor cli/test_cli_executor.cpp)
+target_link_libraries(test_cli_executor PRIVATE GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_cli_executor PRIVATE RUNOUT_EXE="$<TARGET_FILE:runout>")
+add_dependencies(test_cli_executor runout)
+gtest_discover_tests(test_cli_executor PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
+
+# Whole studies through a real, private, single-node Slurm started by the test (issue 17; tests/slurm/): the
+# smoke study against the local executor, a task cancelled and resumed. Skipped (77) only when the Slurm or
+# munge binaries are absent. PROCESSORS 2: its tasks use both cores of the CI machine.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME Slurm.StudiesThroughAPrivateSlurm
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_study.py $<TARGET_FILE:runout>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(Slurm.StudiesThroughAPrivateSlurm
+                     PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 400 PROCESSORS 2)
