@@ -157,7 +157,9 @@ CollectSummary collect_held(db::Store& store, const std::vector<db::RunRow>& hel
       continue;
     }
     ++summary.waiting;
+    if (listed) ++(queue.state_by_task.at(task) == "PENDING" ? summary.queued : summary.running);
   }
+  summary.queue_note = queue.why;
   if (!gone.empty()) {
     std::string why;
     for (const auto& [task, state] : query_accounting(gone, why))
@@ -316,8 +318,13 @@ RunSummary run_study_on_slurm(const Study& study, const RunnerOptions& opt, cons
     fs::create_directories(submission);
     std::ostringstream index;
     for (const Submitted& s : submitted) {
+      // On one rank every task runs with --resume: a task that Slurm itself requeues (preemption with
+      // PreemptMode=REQUEUE, a node failure) then continues from the checkpoint its first start wrote, and a
+      // task without one starts from the beginning (prepare_run_directory left no other checkpoint there).
+      // More ranks cannot resume (runout simulate refuses --resume on them).
+      const bool resume = s.resume || ranks == 1;
       std::string command;
-      for (const std::string& word : simulate_arguments(opt, s.dir, s.resume))
+      for (const std::string& word : simulate_arguments(opt, s.dir, resume))
         command += (command.empty() ? "" : " ") + shell_quoted(word);
       index << s.dir.string() << "\t" << command << "\n";
     }
@@ -346,6 +353,7 @@ RunSummary run_study_on_slurm(const Study& study, const RunnerOptions& opt, cons
   if (!slurm.wait) return summary;
 
   // Wait: every poll, the study's runs held by Slurm tasks (this submission's and any earlier one's).
+  double last_line = store.now();
   for (;;) {
     if (const int sig = signals.pending()) {
       summary.interrupted = true;
@@ -360,8 +368,14 @@ RunSummary run_study_on_slurm(const Study& study, const RunnerOptions& opt, cons
     summary.done += c.done;
     summary.failed += c.failed;
     summary.unfinished += c.interrupted;
-    log << std::flush;
     if (c.waiting == 0) break;
+    // A line now and then for a wait of hours (nohup, tmux): what Slurm holds, or why it cannot be asked.
+    if (store.now() - last_line >= opt.progress_interval_s) {
+      last_line = store.now();
+      log << "runout run: waiting on " << c.waiting << " run(s) in Slurm: " << c.queued << " queued, "
+          << c.running << " running" << (c.queue_note.empty() ? "" : " (" + c.queue_note + ")") << "\n";
+    }
+    log << std::flush;
     std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<long>(slurm.poll_s * 1000)));
   }
   return summary;

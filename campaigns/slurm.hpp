@@ -66,10 +66,12 @@ RunSummary run_study_on_slurm(const Study& study, const RunnerOptions& options, 
                               std::ostream& log);
 
 struct CollectSummary {
-  int done = 0;         // ingested now
-  int failed = 0;       // the task's `runout simulate` failed (or its files did not ingest)
-  int interrupted = 0;  // the task ended without an exit status: lease released, checkpoint kept
-  int waiting = 0;      // still queued or running (or squeue unavailable: nothing can be said)
+  int done = 0;                 // ingested now
+  int failed = 0;               // the task's `runout simulate` failed (or its files did not ingest)
+  int interrupted = 0;          // the task ended without an exit status: lease released, checkpoint kept
+  int waiting = 0;              // still queued or running (or squeue unavailable: nothing can be said)
+  int queued = 0, running = 0;  // of those waiting, as squeue lists them
+  std::string queue_note;       // why squeue could not be asked (empty when it was)
 };
 
 /// `runout collect`: ingests every finished run held by a Slurm task (those of `study` only, when given),

@@ -13,8 +13,9 @@ Then:
 2. A one-run study with checkpoints (a dry column, checkpoint every 0.5 tau_c): while its task runs,
    `runout status` shows it running in Slurm; after its first checkpoint the task is scancel'ed; the
    submitter releases it (exit 1, "ended unfinished"); a second submission resumes it from its checkpoint
-   (the runner's line, the run's provenance: resumed, from t >= the checkpoint's) and its metrics equal the
-   local executor's uninterrupted run. `runout collect` afterwards ingests nothing (idempotent).
+   (the runner's line, the run's provenance: resumed, from t >= the checkpoint's), submitted with --no-wait
+   and ingested by `runout collect`, and its metrics equal the local executor's uninterrupted run.
+   `runout collect` afterwards ingests nothing (idempotent).
 
 Exit 77 (ctest: skipped) only when the Slurm or munge binaries are absent, saying which.
 """
@@ -312,10 +313,24 @@ def main():
             fail("the submitter of the cancelled task: exit %d\n%s" % (rc, text))
         if os.path.exists(os.path.join(run_dir, "metrics.json")):
             fail("the cancelled task finished before scancel (make the run longer)")
-        rc, text = runout(exe, ["run", study, "--db", "slurm.db", "--executor", "slurm"], env, work,
+        # Resubmitted without waiting; `runout collect` ingests it once its task has ended.
+        rc, text = runout(exe, ["run", study, "--db", "slurm.db", "--executor", "slurm", "--no-wait"], env, work,
                           "ckpt-slurm2", 0)
         if "resumed from its checkpoint" not in text:
             fail("the resubmission did not resume:\n" + text)
+        end = time.time() + 120
+        collected = ""
+        while time.time() < end:
+            _, collected = runout(exe, ["collect", "--db", "slurm.db", "--study", "slurm_ckpt"], env, work,
+                                  "collect-ckpt", 0)
+            if "1 ingested" in collected:
+                break
+            if "0 ingested, 0 failed, 0 ended unfinished" not in collected or \
+                    "1 still queued or running" not in collected:
+                fail("collect while the resumed task runs:\n" + collected)
+            time.sleep(1)
+        if "1 ingested" not in collected:
+            fail("collect never ingested the resumed run:\n" + collected)
         slurm_view = db_view(os.path.join(work, "slurm.db"), "slurm_ckpt")
         prov = slurm_view["provenance"][run_id]
         if prov.get("resumed") is not True or prov.get("resumed_from_t_tau_c", -1) < t_ckpt - 1e-9:
