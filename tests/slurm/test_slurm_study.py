@@ -11,7 +11,7 @@ Then:
 1. campaigns/smoke.json (8 runs) through `runout run --executor slurm --array-limit 2`: every run done,
    ingested once, and its run ids and metrics equal those of a local-executor run of the same study.
 2. A one-run study with checkpoints (a dry column, checkpoint every 0.5 tau_c): while its task runs,
-   `runout status` shows it running in Slurm; after its first checkpoint the task is scancel'ed; the
+   `runout status` shows it running in Slurm (and, without squeue on PATH, says so); after its first checkpoint the task is scancel'ed; the
    submitter releases it (exit 1, "ended unfinished"); a second submission resumes it from its checkpoint
    (the runner's line, the run's provenance: resumed, from t >= the checkpoint's), submitted with --no-wait
    and ingested by `runout collect`, and its metrics equal the local executor's uninterrupted run.
@@ -305,6 +305,10 @@ def main():
         _, status = runout(exe, ["status", "--db", "slurm.db"], env, work, "status-running", 0)
         if "Slurm task %s: running" % task not in status:
             fail("runout status does not show the task running:\n" + status)
+        _, status = runout(exe, ["status", "--db", "slurm.db"], dict(env, PATH="/nonexistent"), work,
+                           "status-no-squeue", 0)
+        if "squeue is not on PATH" not in status or "the database view only" not in status:
+            fail("runout status without squeue does not say so:\n" + status)
         subprocess.run(["scancel", task], env=env, check=True)
         rc = submitter.wait(60)
         out.close()
