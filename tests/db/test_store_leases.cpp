@@ -243,6 +243,34 @@ TEST_F(Leases, ReleaseMakesTheRunInterruptedAndLeasableAgain) {
   EXPECT_EQ(again.decision.reason, "interrupted-rerun");
 }
 
+// The Slurm executor (campaigns/slurm.hpp): the submitter hands its lease to the array task, whose name then
+// holds the lease and is the open attempt's runner; the task's lease is found by its prefix, completes the
+// run in one attempt, and only its holder can hand a lease over.
+TEST_F(Leases, HandOverPassesTheLeaseAndNamesTheNewHolderInTheAttempt) {
+  ASSERT_TRUE(store.acquire_lease(id(0), runner(1), 60.0, policy).acquired);
+  EXPECT_FALSE(store.hand_over(id(0), runner(2), "slurm:7_0", kLease)) << "not the holder";
+  ASSERT_TRUE(store.hand_over(id(0), runner(1), "slurm:7_0", kLease));
+  const RunRow row = *store.run(id(0));
+  EXPECT_EQ(row.lease_holder.value_or(""), "slurm:7_0");
+  EXPECT_DOUBLE_EQ(row.lease_expires.value_or(0.0), store.now() + kLease);
+  EXPECT_EQ(row.attempts, 1);
+  ASSERT_EQ(store.attempts(id(0)).size(), 1u);
+  EXPECT_EQ(store.attempts(id(0))[0].runner, "slurm:7_0");
+  EXPECT_FALSE(store.renew_lease(id(0), runner(1), 60.0)) << "the submitter no longer holds it";
+
+  ASSERT_TRUE(store.acquire_lease(id(1), runner(1), 60.0, policy).acquired);  // not handed over
+  const std::vector<RunRow> held = store.runs_leased_to("slurm:");
+  ASSERT_EQ(held.size(), 1u);
+  EXPECT_EQ(held[0].id, id(0));
+  EXPECT_TRUE(store.runs_leased_to("slurm:7_1").empty());
+  EXPECT_TRUE(store.runs_leased_to("slurm_").empty()) << "the prefix is literal (no LIKE wildcard)";
+
+  write_run_files(dir / id(0));
+  ASSERT_TRUE(store.complete(id(0), "slurm:7_0", dir / id(0), run_end("c0ffee")).ingested);
+  EXPECT_TRUE(store.runs_leased_to("slurm:").empty());
+  EXPECT_EQ(store.attempts(id(0))[0].outcome.value_or(""), "done");
+}
+
 TEST_F(Leases, FindRunByUniquePrefix) {
   RunSpec a = run_spec(20), b = run_spec(21);
   a.id = "feed" + std::string(59, '0') + "a";
