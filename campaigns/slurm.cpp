@@ -90,8 +90,11 @@ std::string batch_script(const Study& study, const fs::path& submission, const f
     << "export OMP_NUM_THREADS=" << threads << "\n"
     << "export RUNOUT_PROGRESS_FILE=\"$dir/" << run_layout::kProgressFile << "\"\n"
     << "start=$(date +%s%N)\n"
-    << (ranks > 1 ? "srun -n " + std::to_string(ranks) + " " : std::string()) << "\"$@\" >\"$dir/"
-    << run_layout::kStdoutLog << "\" 2>\"$dir/" << run_layout::kStderrLog << "\"\n"
+    // Open MPI started by srun needs Slurm's PMIx plugin (Debian's Open MPI and Slurm: --mpi=pmix; a cluster
+    // whose MPI wants another sets SLURM_MPI_TYPE).
+    << (ranks > 1 ? "srun --mpi=\"${SLURM_MPI_TYPE:-pmix}\" -n " + std::to_string(ranks) + " "
+                  : std::string())
+    << "\"$@\" >\"$dir/" << run_layout::kStdoutLog << "\" 2>\"$dir/" << run_layout::kStderrLog << "\"\n"
     << "status=$?\n"
     << "ns=$(($(date +%s%N) - start))\n"
     << "printf '%d %d.%03d\\n' \"$status\" $((ns / 1000000000)) $(((ns / 1000000) % 1000)) >\"$dir/"

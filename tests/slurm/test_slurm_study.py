@@ -15,6 +15,7 @@ Then:
    submitter releases it (exit 1, "ended unfinished"); a second submission resumes it from its checkpoint
    (the runner's line, the run's provenance: resumed, from t >= the checkpoint's), submitted with --no-wait
    and ingested by `runout collect`, and its metrics equal the local executor's uninterrupted run.
+3. A dry run on two ranks (--ranks-per-run 2: srun --mpi=pmix -n 2): done, its provenance says 2 ranks.
    `runout collect` afterwards ingests nothing (idempotent).
 
 Exit 77 (ctest: skipped) only when the Slurm or munge binaries are absent, saying which.
@@ -345,6 +346,22 @@ def main():
         check_same_as_local(local_view, slurm_view, "slurm_ckpt")
         print("cancelled task %s after its checkpoint at t = %s tau_c; resubmitted, resumed, metrics equal "
               "(%.1f s)" % (task, t_ckpt, time.time() - t0), flush=True)
+
+        # 3. Two MPI ranks per run: srun -n 2 (PMIx) starts one run on both ranks.
+        ranks_study = os.path.join(work, "ranks.json")
+        with open(ranks_study, "w") as f:
+            json.dump({"name": "slurm_ranks", "description": "one dry run on two ranks",
+                       "base": {"volume_cm3": 2000, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 0.5,
+                                "grains": {"scale": 4}},
+                       "vary": {"seed": [1]}}, f)
+        runout(exe, ["run", ranks_study, "--db", "slurm.db", "--executor", "slurm", "--ranks-per-run", "2"], env,
+               work, "ranks-slurm", 0)
+        ranks_view = db_view(os.path.join(work, "slurm.db"), "slurm_ranks")
+        ranks_run = ranks_view["ids"][0]
+        if ranks_view["status"][ranks_run] != "done" or ranks_view["provenance"][ranks_run].get("mpi_ranks") != 2:
+            fail("the two-rank run: %s, provenance %s" % (ranks_view["status"][ranks_run],
+                                                           ranks_view["provenance"].get(ranks_run)))
+        print("a run on 2 ranks through srun: done, mpi_ranks 2 (%.1f s)" % (time.time() - t0), flush=True)
 
         # Nothing left to ingest: collect is idempotent.
         _, text = runout(exe, ["collect", "--db", "slurm.db"], env, work, "collect", 0)
