@@ -89,10 +89,11 @@ struct LazyQueue {
 
 /// The study's runs submitted to Slurm and not yet ingested (docs/CLUSTER.md): queued or running as squeue
 /// lists them; ended ones as sacct records them (where accounting is on), for `runout collect` to ingest.
-void print_slurm_runs(const std::vector<db::RunRow>& runs, LazyQueue& queue) {
+void print_slurm_runs(const std::vector<db::RunRow>& runs, LazyQueue& queue, double now,
+                      const std::string& host) {
   std::vector<std::pair<const db::RunRow*, std::string>> held;
   for (const db::RunRow& run : runs)
-    if (run.status == "running")
+    if (run.status == "running" && !db::lease_expired(run, now, host))  // a released one is interrupted
       if (auto task = campaigns::slurm_task_of(run.lease_holder)) held.emplace_back(&run, *task);
   if (held.empty()) return;
   const campaigns::QueueSnapshot& q = queue.get();
@@ -187,7 +188,7 @@ int print_status(const db::Store& store, const std::string& study_name) {
       std::cout << "  stale (" << runs_text(n) << "): done by " << made_by << ", this build is commit "
                 << RUNOUT_GIT_COMMIT << ", simulation code " << RUNOUT_SIMULATION_CODE
                 << "; kept (`runout run --rerun-stale` reruns them)\n";
-    print_slurm_runs(runs, queue);
+    print_slurm_runs(runs, queue, now, store.host());
     if (!lines.empty()) {
       std::cout << "  needs attention:\n";
       for (const std::string& line : lines) std::cout << "    " << line << "\n";

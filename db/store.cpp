@@ -587,9 +587,9 @@ bool Store::hand_over(const std::string& run_id, const std::string& from_runner,
 std::vector<RunRow> Store::runs_leased_to(const std::string& prefix) const {
   // substr, not LIKE: a prefix with '_' or '%' in it must match literally.
   Statement s = connection_.prepare(std::string("SELECT ") + kRunColumns +
-                                    " FROM runs r WHERE r.status = 'running' AND "
+                                    " FROM runs r WHERE r.status = 'running' AND r.lease_expires > ?2 AND "
                                     "substr(r.claimed_by, 1, length(?1)) = ?1 ORDER BY r.id");
-  s.bind(1, prefix);
+  s.bind(1, prefix).bind(2, now());
   std::vector<RunRow> rows;
   while (s.step()) rows.push_back(run_from(s));
   return rows;

@@ -208,7 +208,8 @@ class Store {
   /// attempt's provenance). False (nothing changed) when `from_runner` does not hold the lease.
   bool hand_over(const std::string& run_id, const std::string& from_runner, const std::string& to_runner,
                  double lease_s);
-  /// The running runs whose lease holder starts with `prefix` (e.g. every run held by a Slurm task), by id.
+  /// The runs whose unexpired lease is held by a holder starting with `prefix` (e.g. every run held by a
+  /// Slurm task), by id; a released lease (expired at its release) is not held.
   std::vector<RunRow> runs_leased_to(const std::string& prefix) const;
   /// A graceful interrupt: the lease ends now, so the run is interrupted and can be leased again; the
   /// attempt's outcome is interrupted. False when the lease was lost.

@@ -265,6 +265,12 @@ TEST_F(Leases, HandOverPassesTheLeaseAndNamesTheNewHolderInTheAttempt) {
   EXPECT_TRUE(store.runs_leased_to("slurm:7_1").empty());
   EXPECT_TRUE(store.runs_leased_to("slurm_").empty()) << "the prefix is literal (no LIKE wildcard)";
 
+  // A released task's run (its lease ends at the release) is no longer held by it: collected once.
+  ASSERT_TRUE(store.hand_over(id(1), runner(1), "slurm:7_1", kLease));
+  ASSERT_TRUE(store.release(id(1), "slurm:7_1"));
+  clock.advance(1.0);
+  EXPECT_EQ(store.runs_leased_to("slurm:").size(), 1u);
+
   write_run_files(dir / id(0));
   ASSERT_TRUE(store.complete(id(0), "slurm:7_0", dir / id(0), run_end("c0ffee")).ingested);
   EXPECT_TRUE(store.runs_leased_to("slurm:").empty());

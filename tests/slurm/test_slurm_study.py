@@ -318,6 +318,10 @@ def main():
             fail("the submitter of the cancelled task: exit %d\n%s" % (rc, text))
         if os.path.exists(os.path.join(run_dir, "metrics.json")):
             fail("the cancelled task finished before scancel (make the run longer)")
+        # Released once: a collect now finds nothing held by a Slurm task (not the released run again).
+        _, text = runout(exe, ["collect", "--db", "slurm.db"], env, work, "collect-released", 0)
+        if "0 ingested, 0 failed, 0 ended unfinished" not in text or "0 still queued" not in text:
+            fail("collect after the release:\n" + text)
         # Resubmitted without waiting; `runout collect` ingests it once its task has ended.
         rc, text = runout(exe, ["run", study, "--db", "slurm.db", "--executor", "slurm", "--no-wait"], env, work,
                           "ckpt-slurm2", 0)
