@@ -111,7 +111,7 @@ void write_file(const fs::path& path, const std::string& text) {
 }
 
 /// Collects the runs `held` (each leased to a Slurm task): ingests those whose task wrote its exit status,
-/// releases those Slurm no longer lists without one. `log_line` says what happened to each.
+/// releases those Slurm no longer lists without one; one log line says what happened to each.
 CollectSummary collect_held(db::Store& store, const std::vector<db::RunRow>& held, const fs::path& work_dir,
                             const db::CodeVersion& code, std::ostream& log) {
   CollectSummary summary;
