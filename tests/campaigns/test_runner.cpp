@@ -28,7 +28,8 @@ class RunnerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("runout-runner-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("runout-runner-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+            "-" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     write_study("[2000, 3000]", 3);
