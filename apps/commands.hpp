@@ -56,6 +56,8 @@ std::vector<Command> add_campaign_commands(CLI::App& app);
 std::vector<Command> add_db_commands(CLI::App& app);
 /// `runout export|import` (apps/cmd_exchange.cpp): a study's results as a small file, and back.
 std::vector<Command> add_exchange_commands(CLI::App& app);
+/// `runout crosscheck` (apps/cmd_crosscheck.cpp): two grain states side by side, Froude constructions.
+Command add_crosscheck(CLI::App& app);
 /// `runout report|check` (apps/cmd_report.cpp): tables, figures and the paper's claims from a database.
 std::vector<Command> add_report_commands(CLI::App& app);
 

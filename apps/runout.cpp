@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   for (auto& c : runout::cli::add_db_commands(app)) modules.push_back(std::move(c));
   for (auto& c : runout::cli::add_exchange_commands(app)) modules.push_back(std::move(c));
   for (auto& c : runout::cli::add_report_commands(app)) modules.push_back(std::move(c));
+  modules.push_back(runout::cli::add_crosscheck(app));
 
   try {
     app.parse(argc, argv);

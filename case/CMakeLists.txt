@@ -5,7 +5,7 @@
 # (test Layers.NoLammpsBelowTheCampaigns).
 add_library(runout_case STATIC
   case_spec.cpp case_identity.cpp contact_law.cpp grain_sizes.cpp deposition.cpp measure.cpp dem_setup.cpp
-  fluid_plan.cpp checkpoint_manifest.cpp estimate.cpp column_file.cpp)
+  fluid_plan.cpp checkpoint_manifest.cpp estimate.cpp column_file.cpp crosscheck.cpp)
 target_include_directories(runout_case PUBLIC ${PROJECT_SOURCE_DIR})
 # runout_fix_params brings lbmcore and its OpenMP flags: omp_threads_here() (checkpoint_manifest.cpp)
 # reports the threads a fluid step uses.

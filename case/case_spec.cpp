@@ -242,6 +242,14 @@ void add_dem(std::vector<Param>& t) {
   t.push_back(param("dem.gravity_m_s2", ParamKind::number, 9.81)
                   .bounds(0, kUnbounded, true)
                   .doc("m/s^2", "[paper] g", "gravity"));
+  t.push_back(
+      param("dem.velocity_perturbation_m_s", ParamKind::number, 0.0)
+          .bounds(0, 1e-3)
+          .doc("m/s", "[ours] chaos floor (issue 16)",
+               "at t = 0 each velocity component of each grain is shifted by a uniform random amount in "
+               "[-this, this], drawn from the case's seed per grain tag (rank-count independent): the spread "
+               "of runs that differ only by ~1e-9 m/s measures the chaos floor of a comparison (0: off, "
+               "left out of the resolved case and the run id)"));
 }
 
 /// Preparation of the column: deposition, compaction and relaxation behind the gate.
@@ -444,6 +452,12 @@ void add_output(std::vector<Param>& t) {
           .doc("tau_c", "[ours]",
                "checkpoint of the collapse every this long, for `runout simulate --resume` (0: none, and "
                "then left out of the resolved case and the run id; docs/CASE.md, \"Checkpoints\")"));
+  t.push_back(param("output.grain_states_tau_c", ParamKind::number_list, json::array())
+                  .bounds(0, 1e4)
+                  .doc("tau_c", "[ours] issue 16 cross-check",
+                       "times at which every grain's state is written to OUT/grain_states/ (x, y, r, "
+                       "velocities, spin, hydrodynamic force, contact counts; docs/METRICS.md) for `runout "
+                       "crosscheck` ([]: none, left out of the resolved case and the run id)"));
 }
 
 /// When a run stops as settled.
@@ -486,6 +500,26 @@ void add_measure(std::vector<Param>& t) {
                   .bounds(0, 1000, true)
                   .doc("mean diameter", "[authors' data] front window ~15 d",
                        "angle-of-attack chords end this far behind the front"));
+  // The Froude construction (issue 16, point 7): defaults are the construction every earlier run used, left
+  // out of the resolved case and the run id at their default.
+  t.push_back(param("measure.froude_window_diameters", ParamKind::number, 15.0)
+                  .bounds(0, 1000, true)
+                  .doc("mean diameter", "[authors' data] front window ~15 d",
+                       "length of the Froude number's front window behind the flow front (docs/METRICS.md)"));
+  t.push_back(param("measure.froude_velocity", ParamKind::choice, "mean")
+                  .one_of({"mean", "front_grain", "max", "mass_weighted"})
+                  .doc("", "[ours] the paper: \"mean velocity of the front\"",
+                       "U of the Froude number over the window's grains: mean horizontal velocity, that of "
+                       "the grain at the flow front, the largest, or the mass-weighted mean"));
+  t.push_back(param("measure.froude_height", ParamKind::choice, "mean")
+                  .one_of({"mean", "max", "rear"})
+                  .doc("", "[ours] the paper: \"mean front thickness\"",
+                       "H of the Froude number: mean free-surface height over the window, its maximum, or "
+                       "the height at the window's rear end"));
+  t.push_back(param("measure.froude_density", ParamKind::choice, "mixture")
+                  .one_of({"mixture", "reduced"})
+                  .doc("", "[paper] rho_d/rho_w; [Kumar's thesis] rho_d/rho_w - 1",
+                       "density ratio under the root: rho_d / rho_w (the paper) or rho_d / rho_w - 1"));
 }
 
 const ParamTable& case_table() {
@@ -616,8 +650,17 @@ void resolve_column(const ResolvedInput& in, const json& input, json& resolved) 
 /// identity (checkpoints too: the segment after each one starts with a LAMMPS setup, which changes the
 /// result's bits; docs/CASE.md). contact.model and contact.rotation follow the same rule in
 /// resolve_contact_model, which needs the law first.
-constexpr const char* kOmittedAtDefault[] = {"model", "output.checkpoint_interval_tau_c", "water.precision",
-                                             "water.coupling", "water.buoyancy"};
+constexpr const char* kOmittedAtDefault[] = {"model",
+                                             "output.checkpoint_interval_tau_c",
+                                             "water.precision",
+                                             "water.coupling",
+                                             "water.buoyancy",
+                                             "dem.velocity_perturbation_m_s",
+                                             "output.grain_states_tau_c",
+                                             "measure.froude_window_diameters",
+                                             "measure.froude_velocity",
+                                             "measure.froude_height",
+                                             "measure.froude_density"};
 void omit_defaults(json& resolved) {
   for (const std::string path : kOmittedAtDefault) {
     const auto dot = path.find('.');
@@ -719,7 +762,8 @@ CaseSpec case_from_resolved(const nlohmann::json& r) {
   s.contact = contact_from(r, "contact", model);
   s.walls = contact_from(r, "walls", model);
   s.dem = {r["dem"]["dt_factor"], r["dem"]["skin_radii"], r["dem"]["gravity_m_s2"],
-           r["contact"].value("rotation", std::string("contact")) == "contact"};
+           r["contact"].value("rotation", std::string("contact")) == "contact",
+           r["dem"].value("velocity_perturbation_m_s", default_number("dem.velocity_perturbation_m_s"))};
   if (r.contains("column")) {
     const json& c = r["column"];
     s.column = {true, c["from_file"].get<std::string>(), c["sha256"].get<std::string>(), c["length_m"],
@@ -731,9 +775,12 @@ CaseSpec case_from_resolved(const nlohmann::json& r) {
                   d["relax_hold_tau_c"],      d["relax_max_tau_c"]};
   s.domain = {r["domain"]["length_factor"], r["domain"]["height_factor"]};
   const json& o = r["output"];
-  s.output = {o["sample_interval_tau_c"], o["profile_times_tau_c"].get<std::vector<double>>(),
-              o["profile_dx_diameters"], o["dump_interval_tau_c"],
-              o.value("checkpoint_interval_tau_c", default_number("output.checkpoint_interval_tau_c"))};
+  s.output = {o["sample_interval_tau_c"],
+              o["profile_times_tau_c"].get<std::vector<double>>(),
+              o["profile_dx_diameters"],
+              o["dump_interval_tau_c"],
+              o.value("checkpoint_interval_tau_c", default_number("output.checkpoint_interval_tau_c")),
+              o.value("grain_states_tau_c", std::vector<double>{})};
   const json& st = r["stop"];
   s.stop = {st["settle_ke_threshold"], st["settle_hold_tau_c"], st["settle_after_tau_c"]};
   if (r.contains("water")) {
@@ -762,8 +809,24 @@ CaseSpec case_from_resolved(const nlohmann::json& r) {
                w.value("coupling", case_table().default_of("water.coupling").get<std::string>())};
   }
   const json& m = r["measure"];
-  s.measure = {m["front_min_contacts"].get<int>(), m["contact_gap_tolerance"], m["aoa_time_tau_c"],
-               m["aoa_skip_diameters"], m["aoa_window_diameters"]};
+  const auto choice = [&](const char* key) {
+    return m.value(key, case_table().default_of(std::string("measure.") + key).get<std::string>());
+  };
+  const std::string u = choice("froude_velocity"), h = choice("froude_height");
+  s.measure = {m["front_min_contacts"].get<int>(),
+               m["contact_gap_tolerance"],
+               m["aoa_time_tau_c"],
+               m["aoa_skip_diameters"],
+               m["aoa_window_diameters"],
+               {m.value("froude_window_diameters", default_number("measure.froude_window_diameters")),
+                u == "mean"          ? measure::FroudeVelocity::mean
+                : u == "front_grain" ? measure::FroudeVelocity::front_grain
+                : u == "max"         ? measure::FroudeVelocity::max
+                                     : measure::FroudeVelocity::mass_weighted,
+                h == "mean"  ? measure::FroudeHeight::mean
+                : h == "max" ? measure::FroudeHeight::max
+                             : measure::FroudeHeight::rear,
+                choice("froude_density") == "reduced"}};
   return s;
 }
 

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "case/measure.hpp"
+
 namespace runout {
 
 enum class Fluid { none, water };
@@ -58,6 +60,7 @@ struct CaseSpec {
     double skin_radii;  // neighbour skin in units of the largest radius
     double gravity;     // [m/s^2]
     bool rotation;      // grains rotate under contact torques (fix nve/sphere); false: fix nve, no spin
+    double velocity_perturbation_m_s;  // t = 0 kick per velocity component, uniform in [-this, this]; 0 off
   } dem;
 
   struct Deposition {
@@ -115,7 +118,8 @@ struct CaseSpec {
     std::vector<double> profile_times_tau_c;
     double profile_dx_diameters;
     double dump_interval_tau_c;
-    double checkpoint_interval_tau_c;  // 0: no checkpoints
+    double checkpoint_interval_tau_c;        // 0: no checkpoints
+    std::vector<double> grain_states_tau_c;  // per-grain state files (OUT/grain_states/), for crosscheck
   } output;
 
   struct Stop {
@@ -130,6 +134,7 @@ struct CaseSpec {
     double aoa_time_tau_c;
     double aoa_skip_diameters;
     double aoa_window_diameters;
+    measure::FroudeConstruction froude;  // window and averaging of the Froude number (docs/METRICS.md)
   } measure;
 };
 

@@ -362,4 +362,89 @@ ContactGraph build_contacts(const std::vector<Disc>& discs, double gap_tolerance
   return build_contacts(inflated);
 }
 
+double flow_front(const std::vector<Disc>& discs, const std::vector<bool>& main, double front_x, double gap) {
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < discs.size(); ++i)
+    if (!main[i] || discs[i].x + discs[i].r > front_x) order.push_back(i);
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return discs[a].x - discs[a].r < discs[b].x - discs[b].r; });
+  double front = front_x;
+  for (std::size_t i : order) {
+    if (discs[i].x - discs[i].r > front + gap) break;  // sorted by left edge: no later disc connects either
+    front = std::max(front, discs[i].x + discs[i].r);
+  }
+  return front;
+}
+
+std::vector<bool> flow_grains(const std::vector<Disc>& discs, const std::vector<bool>& main, double front) {
+  std::vector<bool> in_flow(discs.size());
+  for (std::size_t i = 0; i < discs.size(); ++i) in_flow[i] = main[i] || discs[i].x - discs[i].r <= front;
+  return in_flow;
+}
+
+FroudeSample front_froude(const std::vector<Disc>& discs, const std::vector<double>& vx,
+                          const std::vector<bool>& in_flow, double front, double window, double profile_dx,
+                          const FroudeConstruction& c, double rho_s, double rho_w, double g) {
+  constexpr double kPi = 3.14159265358979323846;
+  FroudeSample f;
+  const double x0 = front - window;
+  double vx_sum = 0.0, vx_max = -std::numeric_limits<double>::infinity(), mv_sum = 0.0, m_sum = 0.0;
+  double grain_area = 0.0, edge = -std::numeric_limits<double>::infinity(), vx_front = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < discs.size(); ++i) {
+    const Disc& d = discs[i];
+    if (!in_flow[i] || d.x + d.r < x0) continue;
+    vx_sum += vx[i];
+    grain_area += kPi * d.r * d.r;
+    vx_max = std::max(vx_max, vx[i]);
+    mv_sum += d.r * d.r * vx[i];
+    m_sum += d.r * d.r;
+    if (d.x + d.r > edge) {
+      edge = d.x + d.r;
+      vx_front = vx[i];
+    }
+    ++n;
+  }
+  f.grains = n;
+  if (n == 0) return f;
+  switch (c.velocity) {
+    case FroudeVelocity::mean:
+      f.velocity = vx_sum / static_cast<double>(n);
+      break;
+    case FroudeVelocity::front_grain:
+      f.velocity = vx_front;
+      break;
+    case FroudeVelocity::max:
+      f.velocity = vx_max;
+      break;
+    case FroudeVelocity::mass_weighted:
+      f.velocity = mv_sum / m_sum;
+      break;
+  }
+  const auto cells = static_cast<std::size_t>(std::ceil(window / profile_dx));
+  const auto h = surface_profile(discs, in_flow, x0, profile_dx, cells);
+  double hsum = 0.0, hmax = 0.0;
+  for (double v : h) {
+    hsum += v;
+    hmax = std::max(hmax, v);
+  }
+  const double h_mean = hsum / static_cast<double>(h.size());
+  switch (c.height) {
+    case FroudeHeight::mean:
+      f.thickness = h_mean;
+      break;
+    case FroudeHeight::max:
+      f.thickness = hmax;
+      break;
+    case FroudeHeight::rear:
+      f.thickness = h.front();
+      break;
+  }
+  const double phi = h_mean > 0.0 ? std::min(1.0, grain_area / (window * h_mean)) : 0.0;
+  f.mixture_density = phi * rho_s + (1.0 - phi) * rho_w;
+  const double ratio = c.reduced_density ? f.mixture_density / rho_w - 1.0 : f.mixture_density / rho_w;
+  if (f.thickness > 0.0 && ratio > 0.0) f.froude = f.velocity / std::sqrt(ratio * g * f.thickness);
+  return f;
+}
+
 }  // namespace runout::measure

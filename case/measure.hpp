@@ -72,4 +72,50 @@ struct AngleOfAttack {
 AngleOfAttack angle_of_attack(const std::vector<double>& profile_x, const std::vector<double>& profile_h,
                               double front_x, double skip, double window);
 
+/// The front of a flow (docs/METRICS.md, `flow_front_m`): from the main mass's contact front front_x, the
+/// furthest disc edge reached through discs whose left edge lies within `gap` of the front found so far
+/// (the sparse leading grains of a submerged flow run out along the base with fewer than three enduring
+/// contacts, so the contact front lags them).
+double flow_front(const std::vector<Disc>& discs, const std::vector<bool>& main, double front_x, double gap);
+
+/// The grains of the flow behind a flow front: the main mass plus every disc whose left edge is at or
+/// before the front.
+std::vector<bool> flow_grains(const std::vector<Disc>& discs, const std::vector<bool>& main, double front);
+
+/// How U and H of the densimetric Froude number Fr_d = U / sqrt(R g H) are built over the front window
+/// (issue 16, point 7; the paper says "mean velocity of the front" and "mean front thickness" and no more).
+/// The defaults are the construction of every run before it.
+enum class FroudeVelocity {
+  mean,          // mean horizontal velocity of the window's grains
+  front_grain,   // horizontal velocity of the window's grain with the furthest edge (the flow front's grain)
+  max,           // the largest horizontal velocity in the window
+  mass_weighted  // sum m vx / sum m (discs of one density: weighted by r^2)
+};
+enum class FroudeHeight {
+  mean,  // mean free-surface height of the flow over the window
+  max,   // its largest sample
+  rear   // its sample at the window's rear end (the first one)
+};
+struct FroudeConstruction {
+  double window_diameters = 15.0;  // window length in mean diameters (the authors' post-processing: ~15 d)
+  FroudeVelocity velocity = FroudeVelocity::mean;
+  FroudeHeight height = FroudeHeight::mean;
+  bool reduced_density = false;  // R = rho_d/rho_w - 1 (Kumar's thesis); false: rho_d/rho_w (the paper)
+};
+
+/// Fr_d at a front: the window is [front - window, front]; its grains are the `in_flow` discs whose right
+/// edge lies in it; H from the flow's surface profile sampled every profile_dx over the window; the mixture
+/// density rho_d = phi rho_s + (1 - phi) rho_w with phi = grain area in the window / (window x mean H),
+/// whatever H the construction takes (phi is the layer's solid fraction).
+struct FroudeSample {
+  double velocity = 0.0;         // U [m/s]
+  double thickness = 0.0;        // H [m]
+  double mixture_density = 0.0;  // rho_d [kg/m^3]
+  double froude = 0.0;           // 0 when the window holds no grain or H = 0
+  std::size_t grains = 0;        // grains in the window
+};
+FroudeSample front_froude(const std::vector<Disc>& discs, const std::vector<double>& vx,
+                          const std::vector<bool>& in_flow, double front, double window, double profile_dx,
+                          const FroudeConstruction& c, double rho_s, double rho_w, double g);
+
 }  // namespace runout::measure

@@ -9,7 +9,9 @@
 #include <limits>
 #include <sstream>
 
+#include "atom.h"
 #include "case/fluid_plan.hpp"
+#include "case/velocity_perturbation.hpp"
 #include "collapse/checkpoint.hpp"
 #include "collapse/collapse_state.hpp"
 #include "collapse/metrics.hpp"
@@ -18,6 +20,7 @@
 #include "common/errors.hpp"
 #include "common/run_layout.hpp"
 #include "lammps-fix/fix_lbm_psm.h"
+#include "lammps.h"
 
 namespace runout {
 namespace {
@@ -50,6 +53,15 @@ void record_provenance(json& provenance, const CollapseState& st, LammpsSession&
   provenance["lammps_version"] = lmp.version();
   provenance["resumed"] = resume != nullptr;
   if (resume) provenance["resumed_from_t_tau_c"] = resume->t_tau_c;
+}
+
+/// The chaos floor's kick at t = 0 (dem.velocity_perturbation_m_s): every local grain's velocity shifted by
+/// its seeded, tag-keyed amount (case/velocity_perturbation.hpp), after E_0 was taken.
+void perturb_velocities(const CaseSpec& spec, LammpsSession& lmp) {
+  auto* atom = lmp.lammps()->atom;
+  for (int i = 0; i < atom->nlocal; ++i)
+    for (int c = 0; c < 2; ++c)
+      atom->v[i][c] += velocity_kick(spec.seed, atom->tag[i], c, spec.dem.velocity_perturbation_m_s);
 }
 
 /// Up to the gate's removal on a prepared column: submerged, the closed tank, the coupling and a coupled
@@ -85,6 +97,7 @@ void open_gate(const CaseSpec& spec, const CaseGeometry& geo, LammpsSession& lmp
     st.timers0 = {t.mapping_s, t.fluid_s, t.exchange_s, t.fluid_steps};
   }
   if (has_gate(spec)) lmp.command(std::string("unfix ") + kGateFix);
+  if (spec.dem.velocity_perturbation_m_s > 0.0) perturb_velocities(spec, lmp);
   first = true;  // fixes changed: the next run needs LAMMPS's setup
   st.step0 = lmp.step();
 }

@@ -47,17 +47,7 @@ double lid_pressure(const lbm::Solver& s, const lbm::Units& u) {
 }  // namespace
 
 double flow_front(const GrainState& s, const std::vector<bool>& main, double front_x, double gap) {
-  std::vector<std::size_t> order;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (!main[i] || s.x[i] + s.r[i] > front_x) order.push_back(i);
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return s.x[a] - s.r[a] < s.x[b] - s.r[b]; });
-  double front = front_x;
-  for (std::size_t i : order) {
-    if (s.x[i] - s.r[i] > front + gap) break;  // sorted by left edge: no later grain connects either
-    front = std::max(front, s.x[i] + s.r[i]);
-  }
-  return front;
+  return measure::flow_front(s.discs(), main, front_x, gap);
 }
 
 WetSample measure_wet(const WetContext& ctx, LammpsSession& lmp, const GrainState& s,
@@ -86,35 +76,21 @@ WetSample measure_wet(const WetContext& ctx, LammpsSession& lmp, const GrainStat
   }
   w.pore_pressure_norm = sum / kPoints / (rho_w * g * geo.H_i);
 
-  // Front window: grains of the flow whose right edge lies within the window behind the flow front.
-  const double front = flow_front(s, main, front_x, geo.mean_diameter);
+  // Front window: grains of the flow whose right edge lies within the window behind the flow front; the
+  // Froude number by the case's construction (measure.froude_*, docs/METRICS.md).
+  const auto discs = s.discs();
+  const double front = measure::flow_front(discs, main, front_x, geo.mean_diameter);
   w.flow_front = front;
-  const double x0 = front - ctx.front_window;
-  std::vector<bool> in_flow(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i) in_flow[i] = main[i] || s.x[i] - s.r[i] <= front;
-  double vx_sum = 0.0, grain_area = 0.0;
-  int n = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (!in_flow[i] || s.x[i] + s.r[i] < x0) continue;
-    vx_sum += s.vx[i];
-    grain_area += kPi * s.r[i] * s.r[i];
-    ++n;
-  }
-  if (n > 0) {
-    w.front_velocity = vx_sum / n;
-    const double dxp = 0.25 * geo.mean_diameter;
-    const auto cells = static_cast<std::size_t>(std::ceil(ctx.front_window / dxp));
-    const auto h = measure::surface_profile(s.discs(), in_flow, x0, dxp, cells);
-    double hsum = 0.0;
-    for (double v : h) hsum += v;
-    w.front_thickness = hsum / static_cast<double>(h.size());
-    const double phi =
-        w.front_thickness > 0.0 ? std::min(1.0, grain_area / (ctx.front_window * w.front_thickness)) : 0.0;
-    w.front_mixture_density = phi * spec.grains.density + (1.0 - phi) * rho_w;
-    // Fr_d = U / sqrt((rho_d / rho_w) g H), as the paper writes it (Kumar's thesis has rho_d/rho_w - 1).
-    if (w.front_thickness > 0.0)
-      w.froude = w.front_velocity / std::sqrt(w.front_mixture_density / rho_w * g * w.front_thickness);
-  }
+  const std::vector<bool> in_flow = measure::flow_grains(discs, main, front);
+  const measure::FroudeConstruction& fc = spec.measure.froude;
+  const measure::FroudeSample fr =
+      measure::front_froude(discs, s.vx, in_flow, front, fc.window_diameters * geo.mean_diameter,
+                            0.25 * geo.mean_diameter, fc, spec.grains.density, rho_w, g);
+  w.front_velocity = fr.velocity;
+  w.front_thickness = fr.thickness;
+  w.front_mixture_density = fr.mixture_density;
+  w.froude = fr.froude;
+  const double x0 = front - ctx.front_window;  // the effective stress keeps the 15 d window
 
   // Effective stress at the base near the front: the grains' normal force on the base (fix base, column 2 of
   // its per-atom contact array) in the front window, per metre of base.

@@ -10,8 +10,10 @@
 
 #include "collapse/checkpoint.hpp"
 #include "collapse/column.hpp"
+#include "collapse/submerged.hpp"
 #include "common/errors.hpp"
 #include "common/run_layout.hpp"
+#include "lammps-fix/fix_lbm_psm.h"
 
 namespace runout {
 namespace {
@@ -51,6 +53,35 @@ void write_grain_snapshot(const GrainState& s, double t_tau_c, const std::filesy
     csv << t_tau_c << ',' << s.tag[i] << ',' << s.x[i] << ',' << s.y[i] << ',' << s.r[i] << ','
         << std::hypot(s.vx[i], s.vy[i]) << '\n';
   write_file(dir / run_layout::grain_snapshot_name(t_tau_c), csv.str());
+}
+
+/// The state of every grain at an output.grain_states_tau_c time (docs/METRICS.md, "Grain states"), for
+/// `runout crosscheck`: position, radius, velocities, spin, the hydrodynamic load the coupling applies over
+/// the next DEM sub-steps (0 in a dry run), and the contact counts: grain neighbours and walls (base, left
+/// wall) by strict overlap, as the authors' code counts them, and grain neighbours in the main mass with
+/// measure.contact_gap_tolerance, as the runout metric counts them (case/crosscheck.hpp).
+void write_grain_state(const GrainState& s, const std::vector<bool>& main, double gap_tolerance,
+                       double t_tau_c, LammpsSession* wet, const std::filesystem::path& dir) {
+  const auto discs = s.discs();
+  const measure::ContactGraph strict = measure::build_contacts(discs);
+  const measure::ContactGraph near = measure::build_contacts(discs, gap_tolerance);
+  std::ostringstream csv;
+  csv.precision(10);
+  csv << "t_tau_c,grain,x_m,y_m,r_m,vx_m_s,vy_m_s,omega_rad_s,fx_hydro_N_m,fy_hydro_N_m,contacts_grains,"
+         "contacts_walls,contacts_main,in_main\n";
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    FixLbmPsm::Load load;
+    if (wet) load = fluid_fix(*wet).load_of(s.tag[i]);
+    int to_main = 0;
+    for (std::size_t k = near.offsets[i]; k < near.offsets[i + 1]; ++k)
+      to_main += main[static_cast<std::size_t>(near.neighbours[k])] ? 1 : 0;
+    const int walls = (s.y[i] < s.r[i] ? 1 : 0) + (s.x[i] < s.r[i] ? 1 : 0);
+    csv << t_tau_c << ',' << s.tag[i] << ',' << s.x[i] << ',' << s.y[i] << ',' << s.r[i] << ',' << s.vx[i]
+        << ',' << s.vy[i] << ',' << s.omega[i] << ',' << load.fx << ',' << load.fy << ',' << strict.degree(i)
+        << ',' << walls << ',' << (main[i] ? to_main : 0) << ',' << (main[i] ? 1 : 0) << '\n';
+  }
+  std::filesystem::create_directories(dir);
+  write_file(dir / run_layout::grain_state_name(t_tau_c), csv.str());
 }
 
 void write_fluid_snapshot(LammpsSession& lmp, double t_tau_c, const std::filesystem::path& dir) {
@@ -272,6 +303,10 @@ bool CollapseLoop::measure(std::size_t k) {
     st_.aoa_done = true;
   }
   if (wet_) measure_submerged(k, snap);
+  for (double tg : spec_.output.grain_states_tau_c)
+    if (same_time(tg, t))
+      write_grain_state(s_, snap.main, spec_.measure.contact_gap_tolerance, t, wet_ ? lmp_ : nullptr,
+                        out_ / run_layout::kGrainStatesDir);
   const bool stop = settled(k, snap);
   st_.series.push_back(std::move(snap));
   if (options_.progress) {
@@ -377,6 +412,8 @@ std::vector<double> output_times(const CaseSpec& spec) {
   for (double t : spec.output.profile_times_tau_c)
     if (t <= spec.t_end_tau_c) times.push_back(t);
   if (spec.measure.aoa_time_tau_c <= spec.t_end_tau_c) times.push_back(spec.measure.aoa_time_tau_c);
+  for (double t : spec.output.grain_states_tau_c)
+    if (t <= spec.t_end_tau_c) times.push_back(t);
   if (wet) {
     for (double t : spec.water.vti_times_tau_c)
       if (t <= spec.t_end_tau_c) times.push_back(t);

@@ -47,6 +47,11 @@ inline constexpr const char* kGrainSnapshotPrefix = "grains_t";
 inline constexpr const char* kFluidSnapshotPrefix = "fluid_t";
 inline constexpr const char* kSnapshotExtension = ".csv";
 
+// Per-grain states at output.grain_states_tau_c (runout crosscheck reads them): DIR/grain_states/
+// state_t003.000.csv.
+inline constexpr const char* kGrainStatesDir = "grain_states";
+inline constexpr const char* kGrainStatePrefix = "state_t";
+
 // Fluid fields of a submerged run: DIR/fluid_t003.000.vti.
 inline constexpr const char* kFluidFieldPrefix = "fluid_t";
 inline constexpr const char* kFluidFieldExtension = ".vti";
@@ -61,6 +66,9 @@ inline std::string timed_file_name(const char* prefix, double t_tau_c, const cha
 }
 inline std::string grain_snapshot_name(double t_tau_c) {
   return timed_file_name(kGrainSnapshotPrefix, t_tau_c, kSnapshotExtension);
+}
+inline std::string grain_state_name(double t_tau_c) {
+  return timed_file_name(kGrainStatePrefix, t_tau_c, kSnapshotExtension);
 }
 inline std::string fluid_snapshot_name(double t_tau_c) {
   return timed_file_name(kFluidSnapshotPrefix, t_tau_c, kSnapshotExtension);

@@ -14,7 +14,8 @@ add_executable(test_collapse_units
   collapse/test_measure.cpp collapse/test_case_spec.cpp collapse/test_contact_law.cpp
   collapse/test_grain_sizes.cpp collapse/test_deposition.cpp collapse/test_case_identity.cpp
   collapse/test_collapse_state.cpp collapse/test_fluid_plan.cpp collapse/test_metric_catalogue.cpp
-  collapse/test_estimate.cpp collapse/test_model_choices.cpp collapse/test_column_file.cpp)
+  collapse/test_estimate.cpp collapse/test_model_choices.cpp collapse/test_column_file.cpp
+  collapse/test_crosscheck.cpp)
 target_link_libraries(test_collapse_units PRIVATE runout_collapse GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_collapse_units PRIVATE RUNOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_collapse_units PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)

@@ -207,3 +207,50 @@ TEST(Cli, BenchLbmRefusesBadOptionsNamingThem) {
 }
 
 }  // namespace
+
+namespace {
+
+// `runout crosscheck` (issue 16): two generated states, ours (CSV) and one in the authors' 28-column format,
+// give their fronts and KE as JSON; a bad state file exits 2 naming the file and the line.
+TEST(Cli, CrosscheckComparesOursWithTheAuthorsFormat) {
+  TempDir dir("crosscheck");
+  // t = 0: two discs side by side on the base, L_i = 4 mm.
+  dir.write("ini.csv", "x_m,y_m,r_m,vx_m_s,vy_m_s\n0.001,0.001,0.001,0,0\n0.003,0.001,0.001,0,0\n");
+  // Ours: a triangle of touching discs on the base, the right one's edge at 5 mm; it moves at 0.1 m/s.
+  dir.write("ours.csv",
+            "x_m,y_m,r_m,vx_m_s,vy_m_s\n0.00099,0.00099,0.001,0,0\n0.00298,0.00099,0.001,0.1,0\n"
+            "0.001985,0.0027,0.001,0,0\n");
+  // Theirs: the same discs, one more on the base at x = 10 mm (furthest edge 11 mm), at rest.
+  std::string theirs;
+  for (const char* xyr : {"0.00099\t0.00099", "0.00298\t0.00099", "0.001985\t0.0027", "0.01\t0.00099"})
+    theirs += std::string("0\t0.001\t") + xyr +
+              "\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t0\t1\n";
+  dir.write("theirs.dat", theirs);
+  const auto p = [&](const char* f) { return (dir.path() / f).string(); };
+  const Result r =
+      runout::testing::run_cli(RUNOUT_EXE,
+                               "crosscheck --ours " + p("ours.csv") + " --theirs " + p("theirs.dat") +
+                                   " --initial " + p("ini.csv") + " --json --froude-grid",
+                               false);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json j = json::parse(r.output);
+  EXPECT_NEAR(j["initial"]["L_i_m"].get<double>(), 0.004, 1e-15);
+  // Walls counted, the left and right discs have 2 grain contacts + the base (and the left one the wall).
+  EXPECT_NEAR(j["ours"]["front_walls_norm"].get<double>(), (0.00398 - 0.004) / 0.004, 1e-12);
+  EXPECT_NEAR(j["theirs"]["furthest_norm"].get<double>(), (0.011 - 0.004) / 0.004, 1e-12);
+  const double m = 2650.0 * 3.14159265358979323846 * 1e-6;
+  EXPECT_NEAR(j["ours"]["ke_norm"].get<double>(), 0.5 * m * 0.01 / (2.0 * m * 9.81 * 0.001), 1e-12);
+  EXPECT_EQ(j["theirs"]["ke_norm"].get<double>(), 0.0);
+  EXPECT_EQ(j["ours"]["froude"].size(), 144u);
+  // Speeds: ours {0, 0.1, 0}, theirs {0, 0, 0, 0}: the CDFs differ by 1/3 above 0.
+  EXPECT_NEAR(j["speed_ks_distance"].get<double>(), 1.0 / 3.0, 1e-12);
+
+  dir.write("bad.csv", "x_m,y_m,r_m,vx_m_s,vy_m_s\n0.001,0.001,oops,0,0\n");
+  const Result bad = runout::testing::run_cli(
+      RUNOUT_EXE, "crosscheck --ours " + p("bad.csv") + " --initial " + p("ini.csv"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("bad.csv:2"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("oops"), std::string::npos) << bad.output;
+}
+
+}  // namespace
