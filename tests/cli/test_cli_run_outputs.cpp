@@ -255,3 +255,66 @@ TEST(RunOutputs, ColumnFromFileWithThePaperCodeLaw) {
 }
 
 }  // namespace
+
+namespace {
+
+/// The rows of a grain-state file (OUT/grain_states/state_t*.csv) by column name.
+std::vector<std::map<std::string, double>> grain_state_rows(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string n; std::getline(header, n, ',');) names.push_back(n);
+  std::vector<std::map<std::string, double>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::map<std::string, double> row;
+    std::string v;
+    for (std::size_t k = 0; k < names.size() && std::getline(ss, v, ','); ++k) row[names[k]] = std::stod(v);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// issue 16: output.grain_states_tau_c writes every grain's state (with the coupling's hydrodynamic load) at
+// the stated times; dem.velocity_perturbation_m_s shifts each t = 0 velocity component by at most its
+// amplitude (and not by zero), the column otherwise the same.
+TEST(RunOutputs, GrainStatesAndTheVelocityPerturbation) {
+  TempDir dir;
+  nlohmann::json wet = nlohmann::json::parse(kTinyWet);
+  wet["output"]["grain_states_tau_c"] = {0.0, 0.2};
+  const auto plain = dir.write("plain.json", wet.dump());
+  wet["dem"] = {{"velocity_perturbation_m_s", 1e-9}};
+  const auto kicked = dir.write("kicked.json", wet.dump());
+  for (const char* name : {"plain", "kicked"}) {
+    const Result r = run("simulate " + (dir.path() / (std::string(name) + ".json")).string() + " --out " +
+                         (dir.path() / name).string() + " --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const fs::path states = dir.path() / "plain" / "grain_states";
+  ASSERT_TRUE(fs::exists(states / "state_t000.000.csv"));
+  ASSERT_TRUE(fs::exists(states / "state_t000.200.csv"));
+  const auto later = grain_state_rows(states / "state_t000.200.csv");
+  ASSERT_EQ(later.size(), static_cast<std::size_t>(metric(dir.path() / "plain", "n_discs")));
+  double fy_sum = 0.0;
+  for (const auto& g : later) {
+    for (const char* col : {"x_m", "y_m", "r_m", "vx_m_s", "vy_m_s", "omega_rad_s", "fx_hydro_N_m",
+                            "fy_hydro_N_m", "contacts_grains", "contacts_walls", "contacts_main", "in_main"})
+      ASSERT_TRUE(g.count(col)) << col;
+    fy_sum += g.at("fy_hydro_N_m");
+  }
+  EXPECT_NE(fy_sum, 0.0);  // the fluid acts on the grains
+  const auto a = grain_state_rows(states / "state_t000.000.csv");
+  const auto b = grain_state_rows(dir.path() / "kicked" / "grain_states" / "state_t000.000.csv");
+  ASSERT_EQ(a.size(), b.size());
+  double largest = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].at("x_m"), b[i].at("x_m"));  // the same column
+    for (const char* v : {"vx_m_s", "vy_m_s"}) largest = std::max(largest, std::abs(a[i].at(v) - b[i].at(v)));
+  }
+  EXPECT_GT(largest, 1e-10);
+  EXPECT_LE(largest, 1e-9 * (1 + 1e-6) + 1e-15);
+}
+
+}  // namespace
