@@ -17,6 +17,7 @@ namespace {
 struct Args {
   std::string ours, theirs, initial;
   bool json = false, froude_grid = false;
+  double mean_diameter = 0.0;  // > 0: instead of the initial state's
   crosscheck::Options options;
 };
 
@@ -56,7 +57,8 @@ int run(const Args& a) {
   nlohmann::json out;
   try {
     const crosscheck::State ini_state = crosscheck::read_state(a.initial);
-    const crosscheck::Initial ini = crosscheck::initial_of(ini_state, a.options.density, a.options.g);
+    crosscheck::Initial ini = crosscheck::initial_of(ini_state, a.options.density, a.options.g);
+    if (a.mean_diameter > 0.0) ini.mean_diameter = a.mean_diameter;
     out["initial"] = {{"file", a.initial},
                       {"L_i_m", ini.L_i},
                       {"H_i_m", ini.H_i},
@@ -138,6 +140,12 @@ Command add_crosscheck(CLI::App& app) {
       "Fr_d by window (5-40 d) x U (mean, front_grain, max, mass_weighted) x H (mean, max, rear) x "
       "density ratio (mixture rho_d/rho_w, reduced rho_d/rho_w - 1)");
   c.app->add_option("--density", a->options.density, "grain density [kg/m^3]")
+      ->check(finite_number())
+      ->check(CLI::PositiveNumber);
+  c.app
+      ->add_option("--mean-diameter", a->mean_diameter,
+                   "mean grain diameter [m] of the windows (default: the initial state's; a run uses its "
+                   "radius distribution's mean, 1.4 mm for beta(4,4) on 0.5-0.9 mm)")
       ->check(finite_number())
       ->check(CLI::PositiveNumber);
   c.app

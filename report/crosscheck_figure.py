@@ -75,7 +75,7 @@ def main():
         ax.set_ylabel("y [m]")
     axes[-1].set_xlabel("x [m] (dashed: L_i)")
     fig.colorbar(pc, ax=axes, label="grain speed [m/s]", shrink=0.8)
-    fig.savefig(a.out, dpi=110)
+    fig.savefig(a.out, dpi=90)
 
 
 if __name__ == "__main__":
