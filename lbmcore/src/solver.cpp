@@ -276,7 +276,7 @@ void Solver::classify() {
       bool bulk = false;
       if (i < nx) {
         const std::size_t idx = index(i, j);
-        if (solid_[idx] < 0) {
+        if (solid_[idx] < 0 && !is_ghost_column(i)) {
           bulk = i > 0 && i < nx - 1 && j > 0 && j < ny - 1;
           for (int q = 1; q < kQ && bulk; ++q) bulk = solid_[index(i - kCx[q], j - kCy[q])] < 0;
           if (bulk &&
@@ -902,6 +902,71 @@ Solver::Slot Solver::pushed_slot(int p, int i, int j) const {
   return {pop(tq, t)};
 }
 
+// Halo of a block. With sigma = +1 for a ghost column on the right, -1 on the left, the receiving block's
+// edge cells need from its ghost column: two grids, f_q with c_qx = -sigma, stored in array q; in place
+// (layout 0, before a streaming step), the same f_q, stored in array opp(q), whose c_x is +sigma. Its edge
+// cells' streaming push writes f*_q with c_qx = +sigma into the ghost's array q, which belongs to the
+// neighbour's edge cell: seen from that neighbour's ghost side, c_x = -sigma.
+void Solver::halo_slots(Side ghost_side, HaloPart part, int* slots) const {
+  const int sigma = ghost_side == Side::kRight ? 1 : -1;
+  const int cx = part == HaloPart::kEdge && in_place_ ? sigma : -sigma;
+  int n = 0;
+  for (int q = 0; q < kQ; ++q)
+    if (kCx[q] == cx) slots[n++] = q;
+}
+
+namespace {
+
+Side opposite(Side s) { return s == Side::kLeft ? Side::kRight : Side::kLeft; }
+
+}  // namespace
+
+void Solver::pack_halo(Side side, HaloPart part, double* out) const {
+  const int s = static_cast<int>(side);
+  if (s > 1 || !cfg_.ghost_column[s])
+    throw ParameterError(std::string("pack_halo: the ") + side_name(side) + " side has no ghost column");
+  const int ghost = side == Side::kLeft ? 0 : cfg_.nx - 1;
+  const int col = part == HaloPart::kPushed ? ghost : (side == Side::kLeft ? 1 : cfg_.nx - 2);
+  int slots[3];
+  halo_slots(opposite(side), part, slots);
+  std::size_t k = 0;
+  for (int q : slots)
+    for (int j = 0; j < cfg_.ny; ++j) {
+      const std::size_t pos = pop(q, index(col, j));
+      out[k++] = single_ ? static_cast<double>(g_[cur_][pos]) : f_[cur_][pos];
+    }
+}
+
+void Solver::unpack_halo(Side side, HaloPart part, const double* in) {
+  const int s = static_cast<int>(side);
+  if (s > 1 || !cfg_.ghost_column[s])
+    throw ParameterError(std::string("unpack_halo: the ") + side_name(side) + " side has no ghost column");
+  const int ghost = side == Side::kLeft ? 0 : cfg_.nx - 1;
+  const int col = part == HaloPart::kEdge ? ghost : (side == Side::kLeft ? 1 : cfg_.nx - 2);
+  int slots[3];
+  halo_slots(side, part, slots);
+  // A pushed diagonal population of the bottom or top row whose sender row j - c_qy lies beyond a wall (or a
+  // Zou-He row's placeholder) was never pushed: this block's own bounce-back of that row is stored in the
+  // slot instead (pushed_slot()); periodic and free-slip sides do push into it.
+  const auto pushed_from_beyond_wall = [&](int q, int j) {
+    const int from = j - kCy[q];
+    if (from >= 0 && from < cfg_.ny) return false;
+    const BoundaryType t = cfg_.boundary[from < 0 ? 2 : 3].type;
+    return t != BoundaryType::kPeriodic && t != BoundaryType::kFreeSlip;
+  };
+  std::size_t k = 0;
+  for (int q : slots)
+    for (int j = 0; j < cfg_.ny; ++j, ++k) {
+      if (part == HaloPart::kPushed && pushed_from_beyond_wall(q, j)) continue;
+      const std::size_t pos = pop(q, index(col, j));
+      if (single_) {
+        g_[cur_][pos] = static_cast<float>(in[k]);  // a float read back from a double: exact
+      } else {
+        f_[cur_][pos] = in[k];
+      }
+    }
+}
+
 void Solver::to_local_layout() {
   if (!in_place_ || phase_ == 0) return;
   std::vector<double> post(kQ * n_);
@@ -1181,7 +1246,7 @@ double Solver::check_stability() const {
 #pragma omp parallel for schedule(static) reduction(max : umax) reduction(| : failed)
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
-      if (solid_[index(i, j)] >= 0) continue;
+      if (solid_[index(i, j)] >= 0 || is_ghost_column(i)) continue;
       double rho, u;
       if (!cell_ok(i, j, rho, u)) failed = 1;
       umax = std::max(umax, u);
@@ -1191,7 +1256,7 @@ double Solver::check_stability() const {
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) {
       double rho, u;
-      if (solid_[index(i, j)] >= 0 || cell_ok(i, j, rho, u)) continue;
+      if (solid_[index(i, j)] >= 0 || is_ghost_column(i) || cell_ok(i, j, rho, u)) continue;
       std::ostringstream msg;
       msg << "lbmcore: instability at step " << step_ << ", cell (" << i << ", " << j << "): ";
       if (!std::isfinite(rho) || !(rho > 0.0)) {
@@ -1212,7 +1277,7 @@ void Solver::fields(std::vector<double>& rho, std::vector<double>& ux, std::vect
   for (int j = 0; j < cfg_.ny; ++j) {
     for (int i = 0; i < cfg_.nx; ++i) {
       const std::size_t idx = index(i, j);
-      if (excluded(idx)) continue;
+      if (not_owned_fluid(idx)) continue;
       const CellMoments m = moments(i, j);
       rho[idx] = m.rho;
       ux[idx] = m.ux;
@@ -1257,7 +1322,7 @@ double Solver::max_velocity() const {
 #pragma omp parallel for schedule(static) reduction(max : umax)
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < cfg_.nx; ++i) {
-      if (excluded(index(i, j))) continue;
+      if (not_owned_fluid(index(i, j))) continue;
       const CellMoments m = moments(i, j);
       umax = std::max(umax, std::sqrt(m.ux * m.ux + m.uy * m.uy));
     }
@@ -1268,7 +1333,7 @@ double Solver::max_velocity() const {
 double Solver::total_mass() const {
   double mass = 0.0;
   for (std::size_t idx = 0; idx < n_; ++idx) {
-    if (excluded(idx)) continue;
+    if (not_owned_fluid(idx)) continue;
     for (int q = 0; q < kQ; ++q) mass += value(q, idx);
   }
   return mass;
@@ -1277,7 +1342,7 @@ double Solver::total_mass() const {
 std::array<double, 2> Solver::total_momentum() const {
   double jx = 0.0, jy = 0.0;
   for (std::size_t idx = 0; idx < n_; ++idx) {
-    if (excluded(idx)) continue;
+    if (not_owned_fluid(idx)) continue;
     for (int q = 0; q < kQ; ++q) {
       jx += kCx[q] * value(q, idx);
       jy += kCy[q] * value(q, idx);

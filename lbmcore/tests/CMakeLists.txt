@@ -17,6 +17,7 @@ lbmcore_test(lbmcore_unit_tests quick
   test_benchmark.cpp
   test_precision.cpp
   test_streaming.cpp
+  test_decomposition.cpp
   test_ibb_basics.cpp)
 lbmcore_test(lbmcore_validation_tests validation
   test_channel_flows.cpp

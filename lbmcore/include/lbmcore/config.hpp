@@ -108,6 +108,11 @@ struct SolverConfig {
   Streaming streaming = Streaming::kInPlace;
   /// Reject tau - 1/2 below this at construction (the Units layer applies the operator-specific limits).
   double min_tau_minus_half = 1e-4;
+  /// A block of a lattice decomposed along x (one MPI rank's): ghost_column[0] (left) / [1] (right) makes
+  /// the first / last column a ghost of the neighbouring block's edge column. A ghost cell is never updated
+  /// nor observed; the halo exchange (Solver::pack_halo / unpack_halo) fills it before each step and, in
+  /// place, returns what the edge cells pushed into it. The boundary of that side is not used.
+  std::array<bool, 2> ghost_column{false, false};
 };
 
 }  // namespace runout::lbm

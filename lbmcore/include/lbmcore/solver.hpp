@@ -125,6 +125,31 @@ class Solver {
   double total_mass() const;
   std::array<double, 2> total_momentum() const;
 
+  // --- Halo of a block (SolverConfig::ghost_column) -------------------------------------------------------
+  /// What crosses one side between this block and its neighbour there, in the order of a step:
+  ///   kEdge:   before every step, the edge column's populations that the neighbour's cells stream in from
+  ///            its ghost (packed here from the edge, unpacked there into the ghost on the opposite side);
+  ///   kPushed: after an in-place streaming step (halo_return_due()), what this block's edge cells pushed
+  ///            into the ghost column, given back to the neighbour's edge column (where its next local step
+  ///            reads it).
+  /// Each is halo_size() doubles (the 3 directions crossing the side, per row), the stored bits exactly.
+  enum class HaloPart { kEdge, kPushed };
+  int halo_size() const { return 3 * cfg_.ny; }
+  /// kEdge is due before every two-grid step and before every in-place streaming step (a local step reads
+  /// only its own cell); kPushed after every in-place streaming step.
+  bool halo_edge_due() const { return !in_place_ || phase_ == 0; }
+  bool halo_return_due() const { return in_place_ && phase_ == 1; }
+  /// side: left or right, a side with a ghost column. kEdge packs the owned edge column next to that
+  /// side's ghost, kPushed the ghost column itself.
+  void pack_halo(Side side, HaloPart part, double* out) const;
+  /// Unpacks what the neighbour on `side` packed on its opposite side: kEdge into this ghost column,
+  /// kPushed into the edge column next to it.
+  void unpack_halo(Side side, HaloPart part, const double* in);
+  /// True for a ghost column.
+  bool is_ghost_column(int i) const {
+    return (cfg_.ghost_column[0] && i == 0) || (cfg_.ghost_column[1] && i == cfg_.nx - 1);
+  }
+
   // --- Checkpoint -----------------------------------------------------------------------------------------
   /// Writes configuration, step, populations, obstacle flags and per-cell forces (binary, versioned).
   /// PSM coverage is not stored: the coupling supplies it before every step.
@@ -232,6 +257,13 @@ class Solver {
   template <class Op, class T>
   void ibb_kernel(const Op& op, const T* src, T* dst);
   bool excluded(std::size_t idx) const { return solid_[idx] >= 0 || (ibb_ && ibb_->owner(idx) >= 0); }
+  /// Not a fluid cell of this block: excluded, or a ghost column's.
+  bool not_owned_fluid(std::size_t idx) const {
+    return excluded(idx) || is_ghost_column(static_cast<int>(idx % cfg_.nx));
+  }
+  /// The three population arrays whose values cross `side` in a halo part (see HaloPart), for the ghost
+  /// column on `ghost_side` of the receiving block.
+  void halo_slots(Side ghost_side, HaloPart part, int* slots) const;
   /// zou_he() on the Zou-He node rows and columns (a no-op elsewhere).
   void apply_zou_he(int i, int j, double* f) const;
   /// Collides one boundary-aware cell: PSM where covered (entry = its PsmField::cell_entry, >= 0; its load
