@@ -9,8 +9,14 @@
 // so that with fix gravity g the grains feel g (1 - rho/rho_s) and the fluid pressure is the excess over
 // hydrostatic.
 //
-// One MPI rank: with several the fix stops at init (the lattice is not decomposed; docs/fix_lbm_psm.md says
-// how it would follow LAMMPS's domain decomposition).
+// Several MPI ranks (docs/fix_lbm_psm.md, "Several ranks"): on a Px x 1 x 1 processor grid each rank owns
+// the lattice columns of its LAMMPS subdomain (cut at LAMMPS's comm->xsplit, so `balance` moves them), with
+// one ghost column towards each neighbour, exchanged every fluid step (lbm::Solver::pack_halo). Every rank
+// maps the discs of its owned and ghost atoms that overlap its block (the fix raises the ghost cutoff to
+// the largest hydrodynamic radius + 2 cells + the skin); the loads of ghost atoms are summed to their
+// owners by LAMMPS's reverse communication and sent back to the ghosts by its forward communication, so
+// that an atom that migrates before the next fluid step keeps its load. PSM only (ibb, xbound periodic and
+// Py or Pz > 1 are refused).
 //
 // Not restart-aware through LAMMPS: the program that owns the instance saves the lattice
 // (lbm::Solver::save_checkpoint) and state(), and gives both back to a fresh fix with restore() (runout's
@@ -40,6 +46,11 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   void setup(int vflag) override;
   void post_force(int vflag) override;
   void end_of_step() override;
+  // The loads of ghost atoms summed to their owners, then the sums copied back to the ghosts (3 per atom).
+  int pack_reverse_comm(int n, int first, double* buf) override;
+  void unpack_reverse_comm(int n, int* list, double* buf) override;
+  int pack_forward_comm(int n, int* list, double* buf, int pbc_flag, int* pbc) override;
+  void unpack_forward_comm(int n, int first, double* buf) override;
 
   /// Hydrodynamic load on one disc [N/m, N m/m], physical units, from the last fluid step.
   struct Load {
@@ -51,6 +62,8 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
     double fluid_s = 0.0;     // Solver::step (ibb: with its solid nodes, cut links and refill)
     double exchange_s = 0.0;  // loads to tags, and adding them to the atoms every DEM step
     long fluid_steps = 0;
+    double halo_s = 0.0;  // several ranks: the lattice's halo exchange (waiting for the neighbours included)
+    double comm_s = 0.0;  // several ranks: loads to owners and back (LAMMPS reverse/forward comm), reductions
   };
 
   // For the program that owns the LAMMPS instance (the collapse driver, tests, the benchmark).
@@ -64,12 +77,22 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   int substeps() const { return setup_.substeps; }
   double dt_fluid() const { return setup_.units.dt(); }
   const Timers& timers() const { return timers_; }
-  /// Largest lattice speed found by the scans done every `check` fluid steps.
+  /// Largest lattice speed found by the scans done every `check` fluid steps (over all ranks).
   double max_lattice_velocity_seen() const { return max_lattice_velocity_; }
+  /// True on several ranks: solver() is this rank's block.
+  bool decomposed() const { return decomposed_; }
+  /// Global column of the block's local column 0 (0 on one rank).
+  int block_origin() const { return block_.col0; }
+  /// The whole lattice for readers (measurements, fields, checkpoints): solver() on one rank; on several,
+  /// the copy that gather_lattice() last filled on rank 0 (populations, step count and the PSM coverage
+  /// of the last fluid step), which other ranks do not hold.
+  const lbm::Solver& lattice() const;
+  /// Collective on several ranks (a no-op on one): gathers the blocks into rank 0's lattice().
+  void gather_lattice();
   /// Load of the disc with this tag (zero if it has none).
   Load load_of(long tag) const;
   /// Total fluid momentum [kg m/s per m] and the impulse still to be given to the discs by the stored loads
-  /// before the next fluid step (for momentum balances).
+  /// before the next fluid step (for momentum balances). Collective on several ranks (global sums).
   std::array<double, 2> fluid_momentum() const;
   std::array<double, 2> pending_impulse() const;
   /// Lattice coordinates of a physical point.
@@ -92,15 +115,28 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
     std::vector<MappedDisc> mapped;  // the last mapping: replayed into the PSM field (solid fractions)
   };
   State state() const;
+  /// The run's state as one rank would hold it: on several ranks (collective; valid on rank 0) the loads
+  /// of every atom by tag, the discs mapped by their owners in tag order, the global load sums.
+  State global_state();
   /// Gives a fix that has not run yet the lattice and state of a saved run (the same fix command and DEM
   /// step; the lattice's grid, operator, precision and tau are checked against this fix's). The PSM coverage
   /// of the last fluid step is rebuilt from state.mapped, so that readers of the solid fraction see what the
-  /// saved run saw.
+  /// saved run saw. On several ranks `solver` and `state` are the whole lattice and the global_state() (read
+  /// on every rank): each rank takes its block, so a run saved on any number of ranks resumes on any other.
   void restore(lbm::Solver&& solver, State state);
 
  private:
-  void fail(const std::string& message);
+  /// Stops the run: on all ranks (error->all), or from this rank alone (error->one) where the others may
+  /// not see the condition.
+  void fail(const std::string& message, bool this_rank_only = false);
   void fluid_step();
+  /// Several ranks: this rank's columns from LAMMPS's subdomain cuts; sets config.nx and its ghost columns.
+  /// Refuses what the decomposition does not support (grid, coupling, periodic x, an empty block).
+  void decompose(lbm::SolverConfig& config);
+  /// The ghost cutoff the mapping needs (several ranks): largest hydrodynamic radius + 2 cells + skin.
+  void raise_ghost_cutoff();
+  /// Several ranks: the halo part of the solver exchanged with both neighbours (nonblocking MPI).
+  void exchange_halo(int part);
   /// PSM or moving interpolated bounce-back discs on s, as the keyword coupling says.
   void enable_coupling(lbm::Solver& s) const;
 
@@ -116,6 +152,21 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   std::array<double, 2> applied_sum_{};  // total force added by the last post_force
   Timers timers_;
   double max_lattice_velocity_ = 0.0;
+
+  // Several ranks.
+  struct Block {
+    int first = 0;              // first owned global column
+    int owned = 0;              // owned columns
+    int col0 = 0;               // global column of local column 0 (first - 1 with a left ghost)
+    int left = -1, right = -1;  // neighbour ranks (-1: a global edge)
+  };
+  bool decomposed_ = false;
+  Block block_;
+  std::vector<int> cuts_;             // global column cuts of the x slabs (procgrid[0] + 1)
+  std::vector<int> local_of_mapped_;  // local atom index of each mapped disc
+  std::vector<double> hydro_;         // 3 per local atom (owned + ghost): loads for the reverse comm
+  std::vector<double> halo_out_[2], halo_in_[2];  // left, right
+  std::unique_ptr<lbm::Solver> whole_;            // rank 0: the gathered lattice (gather_lattice)
 };
 
 }  // namespace runout

@@ -52,6 +52,17 @@ add_executable(test_coupling lammps/test_main.cpp coupling/test_settling.cpp cou
   coupling/test_hydrostatics.cpp coupling/test_stability.cpp)
 target_link_libraries(test_coupling PRIVATE runout_collapse GTest::gtest)
 gtest_discover_tests(test_coupling PROPERTIES LABELS validation DISCOVERY_TIMEOUT 60)
+# fix lbm/psm decomposed over MPI ranks against one rank (issue 17): under mpirun at 2 and 4 ranks (4
+# oversubscribed on a 2-core machine).
+add_executable(test_coupling_mpi lammps/test_main.cpp coupling/test_decomposed.cpp)
+target_link_libraries(test_coupling_mpi PRIVATE runout_collapse GTest::gtest)
+foreach(ranks 2 4)
+  add_test(NAME CouplingMpi.${ranks}Ranks
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
+                   $<TARGET_FILE:test_coupling_mpi>)
+  set_tests_properties(CouplingMpi.${ranks}Ranks PROPERTIES LABELS validation ENVIRONMENT
+                       "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
+endforeach()
 # The small submerged collapse against its dry twin over three seeds (whole collapses: label long).
 add_executable(test_coupling_long lammps/test_main.cpp coupling/test_wet_dry.cpp)
 target_link_libraries(test_coupling_long PRIVATE runout_collapse GTest::gtest)

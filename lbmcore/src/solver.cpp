@@ -967,6 +967,21 @@ void Solver::unpack_halo(Side side, HaloPart part, const double* in) {
     }
 }
 
+void Solver::copy_columns_out(int i0, int n, double* out) const {
+  std::size_t k = 0;
+  for (int i = i0; i < i0 + n; ++i)
+    for (int j = 0; j < cfg_.ny; ++j)
+      for (int q = 0; q < kQ; ++q) out[k++] = value(q, index(i, j));
+}
+
+void Solver::copy_columns_in(int i0, int n, const double* in) {
+  if (in_place_ && phase_ == 1) to_local_layout();  // layout 1 stores a cell's values in its neighbours
+  std::size_t k = 0;
+  for (int i = i0; i < i0 + n; ++i)
+    for (int j = 0; j < cfg_.ny; ++j)
+      for (int q = 0; q < kQ; ++q) set_value(q, index(i, j), in[k++]);
+}
+
 void Solver::to_local_layout() {
   if (!in_place_ || phase_ == 0) return;
   std::vector<double> post(kQ * n_);

@@ -26,18 +26,19 @@ struct SceneSpec {
   double grain_density = 2650.0;
   std::vector<measure::Disc> discs;
   std::string extra_fix_words;  // appended to the fix command (e.g. "collision trt")
+  bool x_slabs = false;         // `processors * 1 1`: on several ranks, the Px x 1 grid the fix needs
 };
 
 class CoupledScene {
  public:
-  explicit CoupledScene(const SceneSpec& s) : spec_(s), lmp_(MPI_COMM_WORLD, "") {
+  explicit CoupledScene(const SceneSpec& s, MPI_Comm comm = MPI_COMM_WORLD) : spec_(s), lmp_(comm, "") {
     const double dt_fluid = (s.tau - 0.5) * s.dx * s.dx / (3.0 * 1e-6);
     const double dt = dt_fluid / s.substeps;
     const double zhalf = 0.5 * (s.width + s.height);
     lmp_.commands(
         {"units si", "dimension 2", "atom_style sphere",
          std::string("boundary ") + (s.periodic ? "p p p" : "f f p"), "atom_modify map array",
-         "comm_modify vel yes",
+         "comm_modify vel yes", s.x_slabs ? "processors * 1 1" : "processors * * 1",
          "region box block 0 " + num(s.width) + " 0 " + num(s.height) + " " + num(-zhalf) + " " + num(zhalf),
          "create_box 1 box"});
     lmp_.create_discs(s.discs, s.grain_density);

@@ -150,6 +150,13 @@ class Solver {
     return (cfg_.ghost_column[0] && i == 0) || (cfg_.ghost_column[1] && i == cfg_.nx - 1);
   }
 
+  /// Post-collision populations of the columns [i0, i0 + n), 9 per cell (direction fastest, then row, then
+  /// column), whatever the layout: to move blocks between a decomposed lattice and a whole one.
+  void copy_columns_out(int i0, int n, double* out) const;
+  void copy_columns_in(int i0, int n, const double* in);
+  /// The step count of a lattice assembled from blocks (the check interval counts from it).
+  void set_step_count(long step) { step_ = step; }
+
   // --- Checkpoint -----------------------------------------------------------------------------------------
   /// Writes configuration, step, populations, obstacle flags and per-cell forces (binary, versioned).
   /// PSM coverage is not stored: the coupling supplies it before every step.

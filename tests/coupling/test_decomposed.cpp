@@ -1,0 +1,113 @@
+// fix lbm/psm on several MPI ranks (issue 17): run under mpirun with 2 or 4 ranks (ctest does), the same
+// scene decomposed over MPI_COMM_WORLD and whole on rank 0 alone (MPI_COMM_SELF). The lattice update is the
+// same arithmetic per cell, the loads of a disc on two ranks the same terms summed in another order: the
+// two runs agree to round-off, step by step (the total momentum of fluid, grains and the impulse the
+// coupling still owes) and at the end (every population, every grain).
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "coupled_scene.hpp"
+#include "lbmcore/solver.hpp"
+
+namespace runout {
+namespace {
+
+std::array<double, 2> total_momentum(testing::CoupledScene& scene) {
+  const GrainState g = scene.lmp().gather();
+  std::array<double, 2> p = scene.fix().fluid_momentum();
+  const auto owed = scene.fix().pending_impulse();
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    p[0] += g.m[i] * g.vx[i];
+    p[1] += g.m[i] * g.vy[i];
+  }
+  return {p[0] + owed[0], p[1] + owed[1]};
+}
+
+testing::SceneSpec scene_spec() {
+  testing::SceneSpec s;
+  s.width = 96e-4;
+  s.height = 40e-4;
+  s.dx = 1e-4;
+  s.tau = 0.6;
+  s.substeps = 5;
+  s.gravity = 1.0;  // settling, slowly enough to stay clear of the bottom in the run
+  s.x_slabs = true;
+  // Discs on and near every cut of 2 and 4 slabs (columns 24, 48, 72), moving across them, and one inside.
+  s.discs = {{24.2e-4, 26e-4, 4e-4},
+             {47.5e-4, 22e-4, 5e-4},
+             {71e-4, 28e-4, 4.5e-4},
+             {60e-4, 18e-4, 3e-4},
+             {10e-4, 30e-4, 3.5e-4}};
+  return s;
+}
+
+TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  const testing::SceneSpec s = scene_spec();
+  testing::CoupledScene split(s);
+  std::unique_ptr<testing::CoupledScene> whole;
+  if (rank == 0) whole = std::make_unique<testing::CoupledScene>(s, MPI_COMM_SELF);
+  const auto set_velocities = [](testing::CoupledScene& sc) {
+    sc.lmp().command("velocity all set 0.015 -0.005 0");  // lattice velocity 0.05: across a cut in ~20 steps
+    sc.lmp().command("set atom 2 omega 0 0 40");
+  };
+  set_velocities(split);
+  if (whole) set_velocities(*whole);
+  EXPECT_EQ(split.fix().decomposed(), ranks > 1);
+  split.run(0);
+  if (whole) whole->run(0);
+  double worst_momentum = 0.0, scale = 0.0;
+  constexpr int kFluidSteps = 120;
+  for (int k = 0; k < kFluidSteps; ++k) {
+    split.run(s.substeps);
+    const auto p = total_momentum(split);
+    if (whole) {
+      whole->run(s.substeps);
+      const auto q = total_momentum(*whole);
+      scale = std::max(scale, std::hypot(q[0], q[1]));
+      worst_momentum = std::max(worst_momentum, std::hypot(p[0] - q[0], p[1] - q[1]));
+    }
+  }
+  const GrainState g = split.lmp().gather();
+  split.fix().gather_lattice();
+  if (rank != 0) return;
+  const GrainState h = whole->lmp().gather();
+  ASSERT_EQ(g.size(), h.size());
+  double worst_v = 0.0, vscale = 0.0, worst_x = 0.0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    vscale = std::max(vscale, std::hypot(h.vx[i], h.vy[i]));
+    worst_v = std::max({worst_v, std::abs(g.vx[i] - h.vx[i]), std::abs(g.vy[i] - h.vy[i])});
+    worst_x = std::max({worst_x, std::abs(g.x[i] - h.x[i]), std::abs(g.y[i] - h.y[i])});
+  }
+  const lbm::Solver& a = split.fix().lattice();
+  const lbm::Solver& b = whole->fix().solver();
+  ASSERT_EQ(a.nx(), b.nx());
+  double worst_f = 0.0;
+  for (int j = 0; j < b.ny(); ++j)
+    for (int i = 0; i < b.nx(); ++i)
+      for (int q = 0; q < 9; ++q)
+        worst_f = std::max(worst_f, std::abs(a.population(q, i, j) - b.population(q, i, j)));
+  EXPECT_EQ(a.step_count(), b.step_count());
+  // Round-off: 4e-16 per step in the lbmcore block test (vector against scalar FMA contraction at the
+  // cuts); measured here 3e-15 (momentum), 1e-15 (grain velocity), 2e-18 m, 6e-16 (populations) at 2 and 4
+  // ranks after 120 coupled steps. The bounds leave a factor ~100 for another CPU's contraction choices.
+  EXPECT_LT(worst_momentum / scale, 1e-12);
+  EXPECT_LT(worst_v / vscale, 1e-12);
+  EXPECT_LT(worst_x, 1e-15);  // [m], a grain is 6e-4 across
+  EXPECT_LT(worst_f, 1e-13);
+  std::printf(
+      "%d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position %.3g m, "
+      "population %.3g\n",
+      ranks, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+}
+
+}  // namespace
+}  // namespace runout
