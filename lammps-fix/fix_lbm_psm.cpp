@@ -45,7 +45,29 @@ FixLbmPsm::FixLbmPsm(LAMMPS* lmp, int narg, char** arg) : Fix(lmp, narg, arg) {
 
 FixLbmPsm::~FixLbmPsm() = default;
 
-int FixLbmPsm::setmask() { return FixConst::POST_FORCE | FixConst::END_OF_STEP; }
+int FixLbmPsm::setmask() {
+  // Several ranks: after a neighbour-list build (atoms may have migrated), see to their loads.
+  return FixConst::POST_FORCE | FixConst::END_OF_STEP | (decomposed_ ? FixConst::POST_NEIGHBOR : 0);
+}
+
+void FixLbmPsm::post_neighbor() {
+  if (!decomposed_ || lammps_cuts() == load_cuts_) return;
+  // The cuts moved since the loads were stored (balance, fix balance): an atom may have gone to a rank that
+  // held it neither as owned nor as ghost at the fluid step. Every rank gets every tag's load from the rank
+  // that owned it then (the others add zeros: exact).
+  const auto t0 = Clock::now();
+  std::vector<double> mine(3 * by_tag_.size(), 0.0), all(mine.size(), 0.0);
+  for (long tag : owned_tags_) {
+    const auto t = static_cast<std::size_t>(tag);
+    mine[3 * t] = by_tag_[t].fx;
+    mine[3 * t + 1] = by_tag_[t].fy;
+    mine[3 * t + 2] = by_tag_[t].torque;
+  }
+  MPI_Allreduce(mine.data(), all.data(), static_cast<int>(mine.size()), MPI_DOUBLE, MPI_SUM, world);
+  for (std::size_t t = 0; t < by_tag_.size(); ++t) by_tag_[t] = {all[3 * t], all[3 * t + 1], all[3 * t + 2]};
+  load_cuts_ = lammps_cuts();
+  timers_.comm_s += since(t0);
+}
 
 void FixLbmPsm::fail(const std::string& message, bool this_rank_only) {
   const std::string text = "fix lbm/psm: " + message;
@@ -66,23 +88,13 @@ void FixLbmPsm::decompose(lbm::SolverConfig& config) {
          "); psm runs on several");
   if (params_.xbound == FluidBound::periodic)
     fail("xbound periodic runs on one MPI rank only (this run has " + std::to_string(comm->nprocs) + ")");
-  // The cut of slab k: LAMMPS's subdomain boundary boxlo + xsplit[k] * prd, to the nearest lattice face.
   const int px = grid[0];
-  std::vector<int> cuts(static_cast<std::size_t>(px) + 1);
-  for (int k = 0; k <= px; ++k) {
-    const double x = domain->boxlo[0] + comm->xsplit[k] * domain->prd[0];
-    const long c = std::lround((x - params_.x0) / params_.dx);
-    cuts[k] = k == 0 ? 0 : k == px ? params_.nx : static_cast<int>(std::clamp(c, 0L, long{params_.nx}));
-  }
+  const std::vector<int> cuts = lammps_cuts();
   for (int k = 0; k < px; ++k)
     if (cuts[k + 1] <= cuts[k])
       fail("the subdomain of x slab " + std::to_string(k) + " holds no lattice column (cuts at columns " +
            std::to_string(cuts[k]) + " and " + std::to_string(cuts[k + 1]) + " of " +
            std::to_string(params_.nx) + "): use fewer ranks or a finer lattice");
-  if (!cuts_.empty() && cuts != cuts_)
-    fail(
-        "LAMMPS's subdomains moved after the lattice was decomposed (balance during the run is not "
-        "followed yet: balance before the fix's first run)");
   cuts_ = cuts;
   const int me = comm->myloc[0];
   const bool ghost_left = me > 0, ghost_right = me < px - 1;
@@ -93,6 +105,50 @@ void FixLbmPsm::decompose(lbm::SolverConfig& config) {
   block_.right = ghost_right ? comm->procneigh[0][1] : -1;
   config.nx = block_.owned + (ghost_left ? 1 : 0) + (ghost_right ? 1 : 0);
   config.ghost_column = {ghost_left, ghost_right};
+}
+
+std::vector<int> FixLbmPsm::lammps_cuts() const {
+  // The cut of slab k: LAMMPS's subdomain boundary boxlo + xsplit[k] * prd, to the nearest lattice face (the
+  // lattice may reach beyond the box: the outer slabs take what lies outside).
+  const int px = comm->procgrid[0];
+  std::vector<int> cuts(static_cast<std::size_t>(px) + 1);
+  for (int k = 0; k <= px; ++k) {
+    const double x = domain->boxlo[0] + comm->xsplit[k] * domain->prd[0];
+    const long c = std::lround((x - params_.x0) / params_.dx);
+    cuts[k] = k == 0 ? 0 : k == px ? params_.nx : static_cast<int>(std::clamp(c, 0L, long{params_.nx}));
+  }
+  return cuts;
+}
+
+void FixLbmPsm::follow_cuts() {
+  if (!decomposed_ || !solver_ || lammps_cuts() == cuts_) return;
+  // LAMMPS moved its subdomains (balance, fix balance, change_box): the whole lattice to every rank, then
+  // each takes its new block. Rare (at most at every rebalancing), so the simplest exchange.
+  const auto t0 = Clock::now();
+  const lbm::Solver& old = *solver_;
+  const int ny = old.ny(), per_column = 9 * ny, nprocs = comm->nprocs;
+  std::vector<double> mine(static_cast<std::size_t>(block_.owned) * per_column);
+  old.copy_columns_out(block_.first - block_.col0, block_.owned, mine.data());
+  const int block[2] = {block_.first, block_.owned};
+  std::vector<int> blocks(2 * static_cast<std::size_t>(nprocs));
+  MPI_Allgather(block, 2, MPI_INT, blocks.data(), 2, MPI_INT, world);
+  std::vector<int> counts(nprocs), displs(nprocs);
+  for (int r = 0; r < nprocs; ++r) {
+    counts[r] = blocks[2 * r + 1] * per_column;
+    displs[r] = blocks[2 * r] * per_column;
+  }
+  std::vector<double> all(static_cast<std::size_t>(params_.nx) * per_column);
+  MPI_Allgatherv(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, all.data(), counts.data(),
+                 displs.data(), MPI_DOUBLE, world);
+  const long step = old.step_count();
+  lbm::SolverConfig config = setup_.config;
+  decompose(config);
+  auto fresh = std::make_unique<lbm::Solver>(config);
+  fresh->copy_columns_in(0, config.nx, &all[static_cast<std::size_t>(block_.col0) * per_column]);
+  fresh->set_step_count(step);
+  enable_coupling(*fresh);
+  solver_ = std::move(fresh);
+  timers_.halo_s += since(t0);
 }
 
 void FixLbmPsm::raise_ghost_cutoff() {
@@ -113,10 +169,7 @@ void FixLbmPsm::prepare() {
     if (dt != dt_dem_)
       fail("the DEM time step changed from " + std::to_string(dt_dem_) + " to " + std::to_string(dt) +
            " s after the fluid was set up: define the fix after the timestep command");
-    if (decomposed_) {
-      lbm::SolverConfig check = setup_.config;
-      decompose(check);  // refuses moved cuts
-    }
+    follow_cuts();  // balance between runs
     return;
   }
   try {
@@ -191,6 +244,7 @@ void FixLbmPsm::post_force(int /*vflag*/) {
 void FixLbmPsm::end_of_step() { fluid_step(); }
 
 void FixLbmPsm::fluid_step() {
+  follow_cuts();  // fix balance during the run
   lbm::Solver& s = solver();
   const lbm::Units& u = setup_.units;
   const bool ibb = params_.coupling == FluidCoupling::ibb;
@@ -313,8 +367,11 @@ void FixLbmPsm::fluid_step() {
     comm->forward_comm_fix(this, 3);
     timers_.comm_s += since(t0);
     t0 = Clock::now();
+    owned_tags_.clear();
+    load_cuts_ = cuts_;
     for (int i = 0; i < nall_now; ++i) {
       if (!(atom->mask[i] & groupbit)) continue;
+      if (i < atom->nlocal) owned_tags_.push_back(static_cast<long>(atom->tag[i]));
       const double* h = &hydro_[3 * static_cast<std::size_t>(i)];
       Load& l = by_tag_[static_cast<std::size_t>(atom->tag[i])];
       l = {h[0], h[1], h[2]};

@@ -10,7 +10,8 @@
 // hydrostatic.
 //
 // Several MPI ranks (docs/fix_lbm_psm.md, "Several ranks"): on a Px x 1 x 1 processor grid each rank owns
-// the lattice columns of its LAMMPS subdomain (cut at LAMMPS's comm->xsplit, so `balance` moves them), with
+// the lattice columns of its LAMMPS subdomain (cut at LAMMPS's comm->xsplit; when `balance` or `fix balance`
+// moves the cuts, the blocks follow at the next fluid step), with
 // one ghost column towards each neighbour, exchanged every fluid step (lbm::Solver::pack_halo). Every rank
 // maps the discs of its owned and ghost atoms that overlap its block (the fix raises the ghost cutoff to
 // the largest hydrodynamic radius + 2 cells + the skin); the loads of ghost atoms are summed to their
@@ -46,6 +47,8 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   void setup(int vflag) override;
   void post_force(int vflag) override;
   void end_of_step() override;
+  void post_neighbor() override;
+  void setup_post_neighbor() override { post_neighbor(); }
   // The loads of ghost atoms summed to their owners, then the sums copied back to the ghosts (3 per atom).
   int pack_reverse_comm(int n, int first, double* buf) override;
   void unpack_reverse_comm(int n, int* list, double* buf) override;
@@ -133,6 +136,10 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   /// Several ranks: this rank's columns from LAMMPS's subdomain cuts; sets config.nx and its ghost columns.
   /// Refuses what the decomposition does not support (grid, coupling, periodic x, an empty block).
   void decompose(lbm::SolverConfig& config);
+  /// LAMMPS's x cuts now, in lattice columns.
+  std::vector<int> lammps_cuts() const;
+  /// Collective: when LAMMPS's cuts moved (balance, fix balance, change_box), the blocks follow them.
+  void follow_cuts();
   /// The ghost cutoff the mapping needs (several ranks): largest hydrodynamic radius + 2 cells + skin.
   void raise_ghost_cutoff();
   /// Several ranks: the halo part of the solver exchanged with both neighbours (nonblocking MPI).
@@ -167,6 +174,8 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   std::vector<double> hydro_;         // 3 per local atom (owned + ghost): loads for the reverse comm
   std::vector<double> halo_out_[2], halo_in_[2];  // left, right
   std::unique_ptr<lbm::Solver> whole_;            // rank 0: the gathered lattice (gather_lattice)
+  std::vector<long> owned_tags_;                  // the atoms this rank owned at the last fluid step
+  std::vector<int> load_cuts_;  // the cuts at the last fluid step (or load spread, post_neighbor)
 };
 
 }  // namespace runout

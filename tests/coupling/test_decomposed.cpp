@@ -2,7 +2,8 @@
 // scene decomposed over MPI_COMM_WORLD and whole on rank 0 alone (MPI_COMM_SELF). The lattice update is the
 // same arithmetic per cell, the loads of a disc on two ranks the same terms summed in another order: the
 // two runs agree to round-off, step by step (the total momentum of fluid, grains and the impulse the
-// coupling still owes) and at the end (every population, every grain).
+// coupling still owes) and at the end (every population, every grain), across a `balance` halfway that
+// moves the cuts.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -66,7 +67,19 @@ TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
   if (whole) whole->run(0);
   double worst_momentum = 0.0, scale = 0.0;
   constexpr int kFluidSteps = 120;
+  int moved = 0;  // ranks whose block moved with LAMMPS's cuts
   for (int k = 0; k < kFluidSteps; ++k) {
+    if (k == kFluidSteps / 2) {
+      // Halfway, explicit cuts (balance) and a setup run in both: the blocks follow the cuts.
+      const int before = split.fix().block_origin();
+      std::string cuts = " x";
+      for (int r = 1; r < ranks; ++r) cuts += " " + std::to_string(0.3 + 0.5 * (r - 1) / (ranks - 1));
+      if (ranks > 1) split.lmp().command("balance 1.0" + cuts);
+      split.lmp().command("run 0 post no");
+      if (whole) whole->lmp().command("run 0 post no");
+      int mine = split.fix().block_origin() != before ? 1 : 0;
+      MPI_Allreduce(&mine, &moved, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+    }
     split.run(s.substeps);
     const auto p = total_momentum(split);
     if (whole) {
@@ -96,6 +109,9 @@ TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
       for (int q = 0; q < 9; ++q)
         worst_f = std::max(worst_f, std::abs(a.population(q, i, j) - b.population(q, i, j)));
   EXPECT_EQ(a.step_count(), b.step_count());
+  if (ranks > 1) {
+    EXPECT_GT(moved, 0) << "balance did not move the blocks";
+  }
   // Round-off: 4e-16 per step in the lbmcore block test (vector against scalar FMA contraction at the
   // cuts); measured here 3e-15 (momentum), 1e-15 (grain velocity), 2e-18 m, 6e-16 (populations) at 2 and 4
   // ranks after 120 coupled steps. The bounds leave a factor ~100 for another CPU's contraction choices.
