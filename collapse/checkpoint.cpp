@@ -1,5 +1,7 @@
 #include "collapse/checkpoint.hpp"
 
+#include <mpi.h>
+
 #include <chrono>
 #include <fstream>
 
@@ -96,23 +98,45 @@ std::vector<std::string> fix_list(LammpsSession& lmp) {
 
 double write_checkpoint(LammpsSession& lmp, bool wet, const CollapseState& st, double t_tau_c,
                         const CheckpointIdentity& id, const fs::path& out_dir, int number) {
-  if (lmp.ranks() != 1) throw SimulationError("checkpoints are written on one MPI rank only");
   const auto t0 = std::chrono::steady_clock::now();
-  const fs::path dir = new_checkpoint_dir(out_dir);
+  // Several ranks: rank 0 writes every file (LAMMPS's write_restart too, collectively) and the others learn
+  // the directory's name; the lattice and the coupling state are gathered whole (FixLbmPsm::gather_lattice,
+  // global_state), so that the checkpoint is the one a single rank writes and resumes on any rank count.
+  MPI_Comm comm = lmp.lammps()->world;
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  fs::path dir;
+  if (rank == 0) dir = new_checkpoint_dir(out_dir);
+  if (lmp.ranks() > 1) {
+    std::string name = dir.string();
+    int length = static_cast<int>(name.size());
+    MPI_Bcast(&length, 1, MPI_INT, 0, comm);
+    name.resize(static_cast<std::size_t>(length));
+    MPI_Bcast(name.data(), length, MPI_CHAR, 0, comm);
+    dir = name;
+  }
   try {
     const std::vector<std::string> fixes = fix_list(lmp);  // what the resumed instance must rebuild
     lmp.command("write_restart " + lmp.quoted_path(dir / kCheckpointRestart));
     std::vector<std::string> files = {kCheckpointRestart, kCheckpointState};
     if (wet) {
       FixLbmPsm& fix = fluid_fix(lmp);
-      try {
-        fix.solver().save_checkpoint((dir / kCheckpointLattice).string());
-      } catch (const lbm::IoError& e) {
-        throw SimulationError(e.what());
+      const FixLbmPsm::State state = fix.global_state();
+      fix.gather_lattice();
+      if (rank == 0) {
+        try {
+          fix.lattice().save_checkpoint((dir / kCheckpointLattice).string());
+        } catch (const lbm::IoError& e) {
+          throw SimulationError(e.what());
+        }
+        write_text(dir / kCheckpointCoupling, coupling_json(state).dump() + "\n");
       }
-      write_text(dir / kCheckpointCoupling, coupling_json(fix.state()).dump() + "\n");
       files.push_back(kCheckpointLattice);
       files.push_back(kCheckpointCoupling);
+    }
+    if (rank != 0) {
+      MPI_Barrier(comm);  // rank 0 publishes the checkpoint
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
     write_text(dir / kCheckpointState, collapse_state_to_json(st).dump() + "\n");
     json sizes = json::object();
@@ -134,9 +158,10 @@ double write_checkpoint(LammpsSession& lmp, bool wet, const CollapseState& st, d
                            {"write_wall_s", write_s}};
     write_text(dir / kCheckpointManifest, manifest.dump(2) + "\n");
     publish_checkpoint(dir, out_dir);
+    if (lmp.ranks() > 1) MPI_Barrier(comm);
   } catch (...) {
     std::error_code ec;
-    fs::remove_all(dir, ec);
+    if (rank == 0) fs::remove_all(dir, ec);
     throw;
   }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

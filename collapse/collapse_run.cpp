@@ -161,21 +161,27 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   MPI_Comm_rank(options.comm, &rank);
   MPI_Comm_size(options.comm, &ranks);
   const bool wet = spec.fluid == Fluid::water;
-  if (wet && ranks > 1)
-    throw SimulationError("a submerged run needs one MPI rank (fix lbm/psm is not decomposed); this has " +
-                          std::to_string(ranks));
-  // Checkpoints on one rank only: read_restart hands the atoms to the ranks by position, not in the order
-  // they had, so a resumed multi-rank run would not be bit-identical.
+  // Dry checkpoints on one rank only: read_restart hands the atoms to the ranks by position, not in the
+  // order they had, so a resumed multi-rank run would not match the uninterrupted one. A submerged run goes
+  // on from the files it has just written at every checkpoint, t = 0 included (time_loop.cpp), resumed or
+  // not, so it checkpoints and resumes on several ranks too (on the same number: the atoms' order is the
+  // rank count's).
   const double ckpt_interval = spec.output.checkpoint_interval_tau_c;
-  const bool checkpoints = ckpt_interval > 0.0 && ranks == 1;
-  if (ckpt_interval > 0.0 && ranks > 1 && rank == 0)
+  const bool checkpoints = ckpt_interval > 0.0 && (ranks == 1 || wet);
+  if (ckpt_interval > 0.0 && !checkpoints && rank == 0)
     std::fprintf(
         stderr,
-        "runout: output.checkpoint_interval_tau_c is ignored with %d MPI ranks (checkpoints are written "
-        "on one rank only)\n",
+        "runout: output.checkpoint_interval_tau_c is ignored with %d MPI ranks (a dry run's checkpoints are "
+        "written on one rank only)\n",
         ranks);
   const CheckpointInfo* resume = options.resume;
-  if (resume && ranks > 1) throw SimulationError("a run resumes from a checkpoint on one MPI rank only");
+  if (resume && ranks > 1 && !wet)
+    throw SimulationError("a dry run resumes from a checkpoint on one MPI rank only");
+  // The checkpoint holds the whole lattice and every atom (write_checkpoint), whatever the rank count that
+  // wrote it: a submerged run resumes on another number too, and goes on as a run on this number does.
+  if (resume && rank == 0 && ranks != resume->manifest.value("mpi_ranks", 1))
+    std::fprintf(stderr, "runout: resuming on %d MPI ranks a checkpoint written on %d\n", ranks,
+                 resume->manifest.value("mpi_ranks", 1));
 
   CollapseState st;  // what the loop carries from sample to sample (rank 0's)
   std::unique_ptr<LammpsSession> session;

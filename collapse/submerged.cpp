@@ -1,9 +1,12 @@
 #include "collapse/submerged.hpp"
 
+#include <mpi.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <utility>
 
 #include "atom.h"
 #include "common/errors.hpp"
@@ -65,7 +68,7 @@ WetSample measure_wet(const WetContext& ctx, LammpsSession& lmp, const GrainStat
   const CaseSpec& spec = *ctx.spec;
   const CaseGeometry& geo = *ctx.geo;
   FixLbmPsm& fix = fluid_fix(lmp);
-  const lbm::Solver& solver = fix.solver();
+  const lbm::Solver& solver = fix.lattice();
   const lbm::Units& u = fix.units();
   const double rho_w = spec.water.density, g = spec.dem.gravity;
   WetSample w;
@@ -118,12 +121,18 @@ WetSample measure_wet(const WetContext& ctx, LammpsSession& lmp, const GrainStat
 
   // Effective stress at the base near the front: the grains' normal force on the base (fix base, column 2 of
   // its per-atom contact array) in the front window, per metre of base.
-  auto** base = static_cast<double**>(lammps_extract_fix(lmp.lammps(), "base", 1, 2, 0, 0));
-  auto* atom = lmp.lammps()->atom;
   double normal = 0.0;
-  if (base)
-    for (int i = 0; i < atom->nlocal; ++i)
-      if (atom->x[i][0] + atom->radius[i] >= x0 && atom->x[i][0] <= front) normal += base[i][2];
+  if (ctx.base_normal) {  // several ranks: every grain's, gathered in the snapshot's (tag) order
+    const std::vector<double>& b = *ctx.base_normal;
+    for (std::size_t k = 0; k < s.size() && k < b.size(); ++k)
+      if (s.x[k] + s.r[k] >= x0 && s.x[k] <= front) normal += b[k];
+  } else {
+    auto** base = static_cast<double**>(lammps_extract_fix(lmp.lammps(), "base", 1, 2, 0, 0));
+    auto* atom = lmp.lammps()->atom;
+    if (base)
+      for (int i = 0; i < atom->nlocal; ++i)
+        if (atom->x[i][0] + atom->radius[i] >= x0 && atom->x[i][0] <= front) normal += base[i][2];
+  }
   w.effective_stress_base_front = normal / ctx.front_window;
   w.max_lattice_velocity = solver.max_velocity();
   return w;
@@ -160,7 +169,7 @@ Vortices find_vortices(const WetContext& ctx, LammpsSession& lmp, double front_x
   const CaseGeometry& geo = *ctx.geo;
   FixLbmPsm& fix = fluid_fix(lmp);
   const lbm::Units& u = fix.units();
-  const LatticeFields fields = lattice_fields(fix.solver());
+  const LatticeFields fields = lattice_fields(fix.lattice());
   const int nx = fields.nx, ny = fields.ny;
   const std::vector<double>&ux = fields.ux, &uy = fields.uy, &solid = fields.solid;
   // Q = (|Omega|^2 - |S|^2) / 2 from central differences, physical units [1/s^2].
@@ -223,7 +232,7 @@ Vortices find_vortices(const WetContext& ctx, LammpsSession& lmp, double front_x
 CoarseFluid coarse_fluid_velocity(LammpsSession& lmp, std::size_t max_blocks) {
   FixLbmPsm& fix = fluid_fix(lmp);
   const lbm::Units& u = fix.units();
-  const LatticeFields fields = lattice_fields(fix.solver());
+  const LatticeFields fields = lattice_fields(fix.lattice());
   const int nx = fields.nx, ny = fields.ny;
   const std::vector<double>&ux = fields.ux, &uy = fields.uy, &solid = fields.solid;
   CoarseFluid out;
@@ -262,13 +271,51 @@ void write_fluid_fields(LammpsSession& lmp, const std::string& path) {
   FixLbmPsm& fix = fluid_fix(lmp);
   const std::string tmp = path + ".tmp";
   try {
-    lbm::write_vti(tmp, fix.solver(), &fix.units());
+    lbm::write_vti(tmp, fix.lattice(), &fix.units());
   } catch (const lbm::IoError& e) {
     throw SimulationError(e.what());
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw SimulationError("cannot rename " + tmp + " to " + path + ": " + ec.message());
+}
+
+std::vector<double> gather_base_normal(LammpsSession& lmp) {
+  auto** base = static_cast<double**>(lammps_extract_fix(lmp.lammps(), "base", 1, 2, 0, 0));
+  auto* atom = lmp.lammps()->atom;
+  std::vector<double> mine;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    mine.push_back(static_cast<double>(atom->tag[i]));
+    mine.push_back(base ? base[i][2] : 0.0);
+  }
+  MPI_Comm comm = lmp.lammps()->world;
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(ranks), displs(ranks);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  int total = 0;
+  for (int r = 0; r < ranks; ++r) {
+    displs[r] = total;
+    total += counts[r];
+  }
+  std::vector<double> all(rank == 0 ? static_cast<std::size_t>(total) : 0);
+  MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, comm);
+  if (rank != 0) return {};
+  std::vector<std::pair<double, double>> by_tag;
+  for (std::size_t k = 0; k + 1 < all.size(); k += 2) by_tag.emplace_back(all[k], all[k + 1]);
+  std::sort(by_tag.begin(), by_tag.end());
+  std::vector<double> out;
+  out.reserve(by_tag.size());
+  for (const auto& p : by_tag) out.push_back(p.second);
+  return out;
+}
+
+void gather_for_wet_measurements(LammpsSession& lmp, std::vector<double>& base_normal) {
+  if (lmp.ranks() == 1) return;
+  fluid_fix(lmp).gather_lattice();
+  base_normal = gather_base_normal(lmp);
 }
 
 }  // namespace runout

@@ -42,7 +42,18 @@ struct WetContext {
   const CaseSpec* spec;
   const CaseGeometry* geo;
   double front_window;  // [m]: grains whose right edge is within this of the front
+  /// Several MPI ranks: the grains' normal force on the base (fix base) in tag order, as the snapshot's
+  /// grains are, from gather_base_normal (rank 0 holds only its own atoms). Null on one rank.
+  const std::vector<double>* base_normal = nullptr;
 };
+
+/// Collective: each grain's normal force on the base (fix base, column 2 of its per-atom array) in tag
+/// order, on rank 0 (empty elsewhere).
+std::vector<double> gather_base_normal(LammpsSession& lmp);
+
+/// Collective with several ranks (a no-op on one): what rank 0's measurements of a submerged sample need
+/// beyond the grains, the whole lattice (FixLbmPsm::gather_lattice) and the base forces.
+void gather_for_wet_measurements(LammpsSession& lmp, std::vector<double>& base_normal);
 
 /// Measures a snapshot. `main` marks the grains of the main mass, front_x the front.
 WetSample measure_wet(const WetContext& ctx, LammpsSession& lmp, const GrainState& s,

@@ -183,16 +183,17 @@ class CollapseLoop {
   const std::filesystem::path out_;
   CollapseState& st_;
   std::unique_ptr<LammpsSession>& session_;
-  bool& first_;  // the next run needs LAMMPS's setup
-  const WetContext wet_ctx_;
+  bool& first_;         // the next run needs LAMMPS's setup
+  WetContext wet_ctx_;  // base_normal set at every sample with several ranks
   const std::vector<double> times_;
   const std::vector<double> dump_times_;   // --dump frames [tau_c]
   const std::vector<double> field_times_;  // submerged: fluid fields [tau_c]
   std::size_t next_dump_ = 0;              // the next of dump_times_ to write
   const double profile_dx_;
   int rank_ = 0, ranks_ = 1;
-  LammpsSession* lmp_ = nullptr;  // replaced when a checkpoint rebuilds the instance
-  GrainState s_;                  // the grains at the latest sample
+  LammpsSession* lmp_ = nullptr;     // replaced when a checkpoint rebuilds the instance
+  GrainState s_;                     // the grains at the latest sample
+  std::vector<double> base_normal_;  // several ranks: the grains' base forces at it (tag order)
   // Wall time before this process (a resumed run's share of the interrupted one) plus this process's.
   double collapse_wall_before_ = 0.0, total_wall_before_ = 0.0;
   int checkpoints_written_ = 0;
@@ -345,6 +346,10 @@ TimeLoopOutcome CollapseLoop::run() {
     sample(k);
     const auto t_meas = Clock::now();
     s_ = lmp_->gather();
+    if (wet_ && ranks_ > 1) {
+      gather_for_wet_measurements(*lmp_, base_normal_);  // collective: rank 0 measures alone
+      wet_ctx_.base_normal = &base_normal_;
+    }
     if (next_dump_ < dump_times_.size() && same_time(dump_times_[next_dump_], times_[k]))
       dump_frame(times_[k], s_);
     const bool stop = rank_ == 0 && measure(k);
