@@ -2,10 +2,12 @@
 // (docs/PERFORMANCE.md). `bench lbm` lives in apps/cmd_bench_lbm.cpp; this file holds the two that drive
 // LAMMPS: the DEM collapse phase and the coupled step of a submerged case.
 #include <mpi.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -32,6 +34,7 @@ struct BenchOptions {
   std::string column_dir;
   double tau_c = 1.0;
   bool json = false;
+  std::vector<int> ranks;  // bench coupled --ranks: one run under mpirun per count
 };
 
 /// STREAM-like copy bandwidth of the whole machine as the ranks see it: every rank copies at once.
@@ -103,7 +106,11 @@ struct CoupledTiming {
   double prep_s = 0, wall_s = 0;
   FixLbmPsm::Timers t0, t1;
   double mlups_before = 0, mlups_after = 0;
+  int ranks = 1;
+  /// Several ranks: each rank's seconds over the timed run (fluid, mapping, exchange, comm, halo, columns).
+  std::vector<double> per_rank;
 };
+constexpr int kPerRankFields = 6;
 
 /// The result of `bench coupled`, as JSON or as text.
 void print_coupled(const std::string& case_path, const CaseGeometry& geo, const FluidPlan& plan,
@@ -116,31 +123,46 @@ void print_coupled(const std::string& case_path, const CaseGeometry& geo, const 
   const double cells = static_cast<double>(plan.nx) * plan.ny;
   const double per_tau_c = wall_s / steps * (geo.tau_c / plan.dt_fluid);
   const std::string coupling = plan.fix_params.coupling == FluidCoupling::ibb ? "ibb" : "psm";
-  const nlohmann::json out = {{"case", case_path},
-                              {"coupling", coupling},
-                              {"discs", t.n_discs},
-                              {"nx", plan.nx},
-                              {"ny", plan.ny},
-                              {"tau", plan.tau},
-                              {"dt_fluid_s", plan.dt_fluid},
-                              {"substeps", plan.substeps},
-                              {"fluid_steps", steps},
-                              {"tau_c_timed", steps * plan.dt_fluid / geo.tau_c},
-                              {"tau_c_s", geo.tau_c},
-                              {"preparation_s", t.prep_s},
-                              {"wall_s", wall_s},
-                              {"per_fluid_step_ms",
-                               {{"total", 1e3 * wall_s / steps},
-                                {"fluid", 1e3 * fluid_s / steps},
-                                {"mapping", 1e3 * map_s / steps},
-                                {"exchange", 1e3 * exch_s / steps},
-                                {"dem", 1e3 * dem_s / steps}}},
-                              {"coupling_over_fluid", (map_s + exch_s) / fluid_s},
-                              {"dem_share", dem_s / wall_s},
-                              {"fluid_mlups_coupled", cells * steps / fluid_s / 1e6},
-                              {"lbm_only_mlups_before", t.mlups_before},
-                              {"lbm_only_mlups_after", t.mlups_after},
-                              {"wall_s_per_tau_c", per_tau_c}};
+  nlohmann::json out = {{"case", case_path},
+                        {"coupling", coupling},
+                        {"discs", t.n_discs},
+                        {"nx", plan.nx},
+                        {"ny", plan.ny},
+                        {"tau", plan.tau},
+                        {"dt_fluid_s", plan.dt_fluid},
+                        {"substeps", plan.substeps},
+                        {"fluid_steps", steps},
+                        {"tau_c_timed", steps * plan.dt_fluid / geo.tau_c},
+                        {"tau_c_s", geo.tau_c},
+                        {"preparation_s", t.prep_s},
+                        {"wall_s", wall_s},
+                        {"per_fluid_step_ms",
+                         {{"total", 1e3 * wall_s / steps},
+                          {"fluid", 1e3 * fluid_s / steps},
+                          {"mapping", 1e3 * map_s / steps},
+                          {"exchange", 1e3 * exch_s / steps},
+                          {"dem", 1e3 * dem_s / steps}}},
+                        {"coupling_over_fluid", (map_s + exch_s) / fluid_s},
+                        {"dem_share", dem_s / wall_s},
+                        {"fluid_mlups_coupled", cells * steps / fluid_s / 1e6},
+                        {"lbm_only_mlups_before", t.mlups_before},
+                        {"lbm_only_mlups_after", t.mlups_after},
+                        {"wall_s_per_tau_c", per_tau_c},
+                        {"mpi_ranks", t.ranks}};
+  nlohmann::json ranks = nlohmann::json::array();
+  for (int r = 0; r < t.ranks && t.ranks > 1; ++r) {
+    const double* v = &t.per_rank[static_cast<std::size_t>(r) * kPerRankFields];
+    const double dem = std::max(0.0, wall_s - v[0] - v[1] - v[2] - v[3] - v[4]);
+    ranks.push_back({{"rank", r},
+                     {"columns", v[5]},
+                     {"fluid", 1e3 * v[0] / steps},
+                     {"mapping", 1e3 * v[1] / steps},
+                     {"exchange", 1e3 * v[2] / steps},
+                     {"reverse_comm", 1e3 * v[3] / steps},
+                     {"halo", 1e3 * v[4] / steps},
+                     {"dem", 1e3 * dem / steps}});
+  }
+  if (t.ranks > 1) out["per_rank_per_fluid_step_ms"] = ranks;
   if (as_json) {
     std::cout << out.dump() << "\n";
   } else {
@@ -153,6 +175,11 @@ void print_coupled(const std::string& case_path, const CaseGeometry& geo, const 
               << "; fluid in the coupled run " << cells * steps / fluid_s / 1e6
               << " MLUPS, lbm only (same grid) " << t.mlups_before << " / " << t.mlups_after
               << " MLUPS (before / after)\n  wall time per simulated tau_c: " << per_tau_c << " s\n";
+    for (const auto& r : ranks)
+      std::cout << "  rank " << r["rank"] << " (" << r["columns"] << " columns) [ms]: fluid " << r["fluid"]
+                << ", mapping " << r["mapping"] << ", exchange " << r["exchange"] << ", reverse comm "
+                << r["reverse_comm"] << ", halo (waiting included) " << r["halo"] << ", DEM + waiting "
+                << r["dem"] << "\n";
   }
 }
 
@@ -170,11 +197,8 @@ int bench_coupled(const std::string& case_path, double tau_c, const std::string&
     spec = load_case(case_path, resolved);
     if (spec.fluid != Fluid::water)
       throw InputError("fluid", "\"none\"", "bench coupled needs a submerged case (fluid \"water\")");
-    if (ranks > 1)
-      throw InputError("mpirun", std::to_string(ranks) + " ranks",
-                       "bench coupled runs on one MPI rank (fix lbm/psm is not decomposed)");
   } catch (const InputError& e) {
-    std::cerr << "runout: error: " << case_path << ": " << e.what() << "\n";
+    if (rank_of_world() == 0) std::cerr << "runout: error: " << case_path << ": " << e.what() << "\n";
     return kExitBadInput;
   }
   using Clock = std::chrono::steady_clock;
@@ -201,7 +225,8 @@ int bench_coupled(const std::string& case_path, double tau_c, const std::string&
   ref.tau = plan.tau;
   ref.threads = 1;
   ref.steps = std::max(5L, std::min(50L, static_cast<long>(2e8 / (double(plan.nx) * plan.ny))));
-  timing.mlups_before = lbm::benchmark_lbm(ref).mlups;
+  // One rank only: on several the reference would run the whole grid on every rank at once.
+  if (ranks == 1) timing.mlups_before = lbm::benchmark_lbm(ref).mlups;
 
   if (has_gate(spec)) column.lmp->command(std::string("unfix ") + kGateFix);
   column.next_run_needs_setup = true;
@@ -209,12 +234,75 @@ int bench_coupled(const std::string& case_path, double tau_c, const std::string&
   timing.n_discs = static_cast<long long>(column.lmp->gather().size());
   run_steps(*column.lmp, plan.substeps, column.next_run_needs_setup);  // setup outside the timing
   timing.t0 = fix.timers();
+  MPI_Barrier(MPI_COMM_WORLD);
   const auto t_run = Clock::now();
   run_steps(*column.lmp, fluid_steps * plan.substeps, column.next_run_needs_setup);
+  MPI_Barrier(MPI_COMM_WORLD);
   timing.wall_s = since(t_run);
   timing.t1 = fix.timers();
-  timing.mlups_after = lbm::benchmark_lbm(ref).mlups;
-  print_coupled(case_path, geo, plan, timing, as_json);
+  timing.ranks = ranks;
+  if (ranks > 1) {
+    const FixLbmPsm::Timers &a = timing.t0, &b = timing.t1;
+    const double mine[kPerRankFields] = {b.fluid_s - a.fluid_s,       b.mapping_s - a.mapping_s,
+                                         b.exchange_s - a.exchange_s, b.comm_s - a.comm_s,
+                                         b.halo_s - a.halo_s,         static_cast<double>(fix.solver().nx())};
+    timing.per_rank.resize(static_cast<std::size_t>(ranks) * kPerRankFields);
+    MPI_Gather(mine, kPerRankFields, MPI_DOUBLE, timing.per_rank.data(), kPerRankFields, MPI_DOUBLE, 0,
+               MPI_COMM_WORLD);
+  }
+  if (ranks == 1) timing.mlups_after = lbm::benchmark_lbm(ref).mlups;
+  if (rank_of_world() == 0) print_coupled(case_path, geo, plan, timing, as_json);
+  return kExitOk;
+}
+
+/// `bench coupled --ranks 1,2,...`: the same benchmark once per rank count, each under
+/// `mpirun -np N --oversubscribe` of this executable (--json), one after the other; prints each run's
+/// breakdown and the speed-up of the wall time per fluid step against the first count.
+int bench_coupled_ranks(const BenchOptions& o) {
+  std::vector<nlohmann::json> runs;
+  for (int n : o.ranks) {
+    std::string cmd = "mpirun -np " + std::to_string(n) + " --oversubscribe";
+    if (geteuid() == 0) cmd += " --allow-run-as-root";
+    cmd += " /proc/self/exe bench coupled '" + o.case_path + "' --json --tau-c " + std::to_string(o.tau_c);
+    if (!o.column_dir.empty()) cmd += " --column-dir '" + o.column_dir + "'";
+    std::FILE* pipe = popen(cmd.c_str(), "r");
+    if (!pipe) throw SimulationError("cannot run " + cmd);
+    std::string out, line;
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, pipe)) out += buf;
+    const int status = pclose(pipe);
+    for (std::size_t a = 0, b; a < out.size(); a = b + 1) {
+      b = out.find('\n', a);
+      if (b == std::string::npos) b = out.size();
+      if (out[a] == '{') line = out.substr(a, b - a);
+    }
+    if (status != 0 || line.empty())
+      throw SimulationError("`" + cmd + "` failed (status " + std::to_string(status) + "): " + out);
+    runs.push_back(nlohmann::json::parse(line));
+  }
+  const double base = runs.front()["per_fluid_step_ms"]["total"].get<double>();
+  nlohmann::json all = nlohmann::json::array();
+  for (auto& r : runs) {
+    r["speedup"] = base / r["per_fluid_step_ms"]["total"].get<double>();
+    all.push_back(r);
+  }
+  if (o.json) {
+    std::cout << nlohmann::json{{"case", o.case_path}, {"runs", all}}.dump() << "\n";
+    return kExitOk;
+  }
+  for (const auto& r : runs) {
+    const auto& t = r["per_fluid_step_ms"];
+    std::cout << r["mpi_ranks"] << " rank(s): " << r["nx"] << " x " << r["ny"] << " cells, " << r["discs"]
+              << " discs, " << r["fluid_steps"] << " fluid steps; per fluid step " << t["total"]
+              << " ms (fluid " << t["fluid"] << ", mapping " << t["mapping"] << ", exchange " << t["exchange"]
+              << ", DEM " << t["dem"] << "); speed-up " << r["speedup"] << "\n";
+    if (r.contains("per_rank_per_fluid_step_ms"))
+      for (const auto& p : r["per_rank_per_fluid_step_ms"])
+        std::cout << "  rank " << p["rank"] << " (" << p["columns"] << " columns) [ms]: fluid " << p["fluid"]
+                  << ", mapping " << p["mapping"] << ", exchange " << p["exchange"] << ", reverse comm "
+                  << p["reverse_comm"] << ", halo (waiting included) " << p["halo"] << ", DEM + waiting "
+                  << p["dem"] << "\n";
+  }
   return kExitOk;
 }
 
@@ -258,9 +346,18 @@ std::vector<Command> add_bench_commands(CLI::App& app) {
                           "share prepared columns as `simulate --column-dir` does (the preparation "
                           "is not timed; this only saves its minutes on a rerun)");
   coupled.app->add_flag("--json", o->json, "one JSON object");
+  coupled.app
+      ->add_option("--ranks", o->ranks,
+                   "MPI rank counts, e.g. 1,2: runs the benchmark once per count under mpirun "
+                   "(--oversubscribe) and prints each breakdown and the speed-up against the first")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 4096));
   coupled.needs_mpi = true;  // drives LAMMPS
   coupled.run = [o] {
-    return run_guarded([&o] { return bench_coupled(o->case_path, o->tau_c, o->column_dir, o->json); });
+    return run_guarded([&o] {
+      if (!o->ranks.empty()) return bench_coupled_ranks(*o);
+      return bench_coupled(o->case_path, o->tau_c, o->column_dir, o->json);
+    });
   };
   commands.push_back(std::move(coupled));
 
