@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -260,11 +261,16 @@ int bench_coupled(const std::string& case_path, double tau_c, const std::string&
 /// breakdown and the speed-up of the wall time per fluid step against the first count.
 int bench_coupled_ranks(const BenchOptions& o) {
   std::vector<nlohmann::json> runs;
+  std::error_code ec;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();  // mpirun's is not
+  if (ec) throw SimulationError("cannot find this executable (/proc/self/exe): " + ec.message());
   for (int n : o.ranks) {
     std::string cmd = "mpirun -np " + std::to_string(n) + " --oversubscribe";
     if (geteuid() == 0) cmd += " --allow-run-as-root";
-    cmd += " /proc/self/exe bench coupled '" + o.case_path + "' --json --tau-c " + std::to_string(o.tau_c);
-    if (!o.column_dir.empty()) cmd += " --column-dir '" + o.column_dir + "'";
+    cmd += " '" + self + "' bench coupled '" + o.case_path + "' --json --tau-c " + std::to_string(o.tau_c);
+    // A prepared column belongs to the rank count that prepared it (column.cpp): one directory per count.
+    if (!o.column_dir.empty()) cmd += " --column-dir '" + o.column_dir + "/ranks-" + std::to_string(n) + "'";
+    cmd += " 2>&1";
     std::FILE* pipe = popen(cmd.c_str(), "r");
     if (!pipe) throw SimulationError("cannot run " + cmd);
     std::string out, line;

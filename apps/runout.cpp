@@ -63,7 +63,9 @@ int main(int argc, char** argv) {
 
   for (const auto& c : modules)
     if (*c.app) {
-      if (!c.needs_mpi) return c.run();
+      // `bench coupled --ranks N,M`: launches mpirun once per count itself, so runs without MPI here.
+      const CLI::Option* ranks = c.app->get_option_no_throw("--ranks");
+      if (!c.needs_mpi || (ranks && ranks->count() > 0)) return c.run();
       MpiEnvironment mpi(argc, argv);  // LAMMPS-driving commands, or ones that may run under mpirun
       return c.run();
     }
