@@ -113,10 +113,11 @@ CaseSpec check_simulate_input(const SimulateOptions& o, int ranks, nlohmann::jso
   std::string no_checkpoint;  // --resume: why there is no checkpoint to continue
   identity = {run_id(resolved), code_version_for_keys(), ranks, omp_threads_here()};
   if (o.resume) {
-    // Checkpoints are written on one rank only (every rank refuses alike: no rank waits for another).
-    if (ranks > 1)
+    // A dry run's checkpoints are written on one rank only, a submerged run's on any number
+    // (collapse_run.cpp; every rank refuses alike: no rank waits for another).
+    if (ranks > 1 && spec.fluid != Fluid::water)
       throw InputError("--resume", std::to_string(ranks) + " MPI ranks",
-                       "a run resumes on one MPI rank only (checkpoints are written on one rank)");
+                       "a dry run resumes on one MPI rank only (its checkpoints are written on one rank)");
     // A checkpoint of another case or code would continue another run: refused as bad input. Without one
     // (or with an incomplete one) the run starts from the beginning.
     checkpoint = find_checkpoint(out, &no_checkpoint);

@@ -177,12 +177,6 @@ nlohmann::json run_collapse(const CaseSpec& spec, const RunOptions& options) {
   const CheckpointInfo* resume = options.resume;
   if (resume && ranks > 1 && !wet)
     throw SimulationError("a dry run resumes from a checkpoint on one MPI rank only");
-  // The checkpoint holds the whole lattice and every atom (write_checkpoint), whatever the rank count that
-  // wrote it: a submerged run resumes on another number too, and goes on as a run on this number does.
-  if (resume && rank == 0 && ranks != resume->manifest.value("mpi_ranks", 1))
-    std::fprintf(stderr, "runout: resuming on %d MPI ranks a checkpoint written on %d\n", ranks,
-                 resume->manifest.value("mpi_ranks", 1));
-
   CollapseState st;  // what the loop carries from sample to sample (rank 0's)
   std::unique_ptr<LammpsSession> session;
   bool first = true;   // the next run needs LAMMPS's setup

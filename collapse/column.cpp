@@ -1,5 +1,7 @@
 #include "collapse/column.hpp"
 
+#include <mpi.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -13,8 +15,12 @@
 #include "case/deposition.hpp"
 #include "case/grain_sizes.hpp"
 #include "collapse/run_support.hpp"
+#include "comm.h"
 #include "common/errors.hpp"
 #include "common/run_layout.hpp"
+#include "domain.h"
+#include "lammps.h"
+#include "modify.h"
 
 namespace runout {
 namespace {
@@ -112,6 +118,47 @@ bool defines_fix(const std::string& command, const char* id) {
 void balance_ranks(LammpsSession& lmp) {
   if (lmp.ranks() == 1) return;
   lmp.commands({"balance 1.05 shift x 20 1.02", "fix balance all balance 1000 1.05 shift x 20 1.02"});
+}
+
+/// Several ranks, submerged: the grain-count cuts of balance_ranks leave the water-only end of the tank to
+/// the last rank, while the fluid is most of a coupled step. Static x cuts that give every rank the same
+/// cost instead, counting a lattice column as 1 and a grain as 1.5 columns (bench coupled on the paper
+/// column, one rank: DEM + mapping 6.2 ms for 1,281 grains, fluid 7.2 ms for 2,236 columns, per fluid step;
+/// docs/PERFORMANCE.md, issue 17), and no dynamic grain balancing; fix lbm/psm follows the cuts. Before the
+/// coupling fix: the collapse runs in the instance rebuilt from the t = 0 checkpoint (resume_instance), so
+/// its cuts are those of the final box.
+void balance_submerged(LammpsSession& lmp, const FluidPlan& plan) {
+  const int ranks = lmp.ranks();
+  if (ranks == 1) return;
+  constexpr double kGrainInColumns = 1.5;
+  const GrainState g = lmp.gather();  // rank 0's
+  std::vector<double> fractions(static_cast<std::size_t>(ranks) - 1, 0.0);
+  auto* lammps = lmp.lammps();
+  if (lammps->comm->me == 0) {
+    const double x0 = plan.fix_params.x0, dx = plan.fix_params.dx;
+    std::vector<double> cost(static_cast<std::size_t>(plan.nx), 1.0);
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const long c = std::lround(std::floor((g.x[i] - x0) / dx));
+      cost[static_cast<std::size_t>(std::clamp(c, 0L, long{plan.nx - 1}))] += kGrainInColumns;
+    }
+    double total = 0.0;
+    for (double c : cost) total += c;
+    double sum = 0.0;
+    int k = 1;
+    for (int c = 0; c < plan.nx && k < ranks; ++c) {
+      sum += cost[static_cast<std::size_t>(c)];
+      while (k < ranks && sum >= total * k / ranks) {
+        const double x = x0 + (c + 1) * dx;
+        fractions[static_cast<std::size_t>(k - 1)] = (x - lammps->domain->boxlo[0]) / lammps->domain->prd[0];
+        ++k;
+      }
+    }
+  }
+  MPI_Bcast(fractions.data(), ranks - 1, MPI_DOUBLE, 0, lammps->world);
+  std::string cuts;
+  for (double f : fractions) cuts += " " + num(f);
+  if (lammps->modify->find_fix("balance") >= 0) lmp.command("unfix balance");
+  lmp.command("balance 1.0 x" + cuts);
 }
 
 constexpr const char* kRestartFile = run_layout::kColumnRestartFile;
@@ -472,6 +519,7 @@ FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_
   const Scene sc = make_scene(spec, geo, dem);
   // Grains and fluid share the end wall of the tank. During the rest the grains stay behind the gate, so a
   // tank longer than the box (the authors' 0.78 m one) may end beyond it until the box is extended below.
+  balance_submerged(lmp, plan);
   lmp.commands({std::string("unfix ") + kEndWallFix, tank_end_wall_command(spec, dem, plan),
                 "timestep " + num(plan.dt_dem), plan.fix_command});
   needs_setup = true;
@@ -524,7 +572,11 @@ std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm co
   for (const std::string& c : wall_commands(spec, geo, dem, sc, spec.walls.friction_deg))
     if (!defines_fix(c, kGateFix) && !(plan && defines_fix(c, kEndWallFix))) lmp->command(c);
   lmp->commands({sc.gravity, sc.guard, "thermo 1000000"});
-  balance_ranks(*lmp);
+  if (plan) {
+    balance_submerged(*lmp, *plan);
+  } else {
+    balance_ranks(*lmp);
+  }
   if (plan) {
     lmp->commands(
         {tank_end_wall_command(spec, dem, *plan), "timestep " + num(plan->dt_dem), plan->fix_command});

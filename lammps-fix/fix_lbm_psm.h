@@ -125,7 +125,7 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   /// step; the lattice's grid, operator, precision and tau are checked against this fix's). The PSM coverage
   /// of the last fluid step is rebuilt from state.mapped, so that readers of the solid fraction see what the
   /// saved run saw. On several ranks `solver` and `state` are the whole lattice and the global_state() (read
-  /// on every rank): each rank takes its block, so a run saved on any number of ranks resumes on any other.
+  /// on every rank): each rank takes its block: the saved files serve any rank count.
   void restore(lbm::Solver&& solver, State state);
 
  private:

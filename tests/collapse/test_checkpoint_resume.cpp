@@ -71,11 +71,16 @@ std::string read_file(const fs::path& p) {
   return s.str();
 }
 
-/// `runout ARGS` in a child process, output to dir/<tag>.out and .err.
+/// `runout ARGS` in a child process, output to dir/<tag>.out and .err; under `mpirun -np ranks` when ranks >
+/// 1 (its own process group: a kill reaches mpirun and the ranks).
 std::unique_ptr<ChildProcess> start(const std::vector<std::string>& args, const fs::path& dir,
-                                    const std::string& tag) {
+                                    const std::string& tag, int ranks = 1) {
   SpawnSpec s;
-  s.argv = {RUNOUT_EXE};
+  if (ranks > 1) {
+    s.argv = {"mpirun", "-np", std::to_string(ranks), "--oversubscribe"};
+    s.env = {{"OMPI_ALLOW_RUN_AS_ROOT", "1"}, {"OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1"}};
+  }
+  s.argv.push_back(RUNOUT_EXE);
   for (const auto& a : args) s.argv.push_back(a);
   s.stdout_path = dir / (tag + ".out");
   s.stderr_path = dir / (tag + ".err");
@@ -83,8 +88,8 @@ std::unique_ptr<ChildProcess> start(const std::vector<std::string>& args, const 
   return std::make_unique<ChildProcess>(s);
 }
 
-int run(const std::vector<std::string>& args, const fs::path& dir, const std::string& tag) {
-  return start(args, dir, tag)->wait();
+int run(const std::vector<std::string>& args, const fs::path& dir, const std::string& tag, int ranks = 1) {
+  return start(args, dir, tag, ranks)->wait();
 }
 
 /// The sample time of OUT/checkpoint, or a negative number while there is none.
@@ -137,7 +142,8 @@ std::map<std::string, std::string> snapshots_of(const fs::path& out) {
 /// Uninterrupted run vs a run killed after its checkpoint at t >= kill_at and resumed: the same outputs
 /// (`extra_files` too).
 void expect_resume_is_bit_identical(const TempDir& dir, const std::string& name, const char* case_text,
-                                    double kill_at, const std::vector<std::string>& extra_files) {
+                                    double kill_at, const std::vector<std::string>& extra_files,
+                                    int ranks = 1) {
   const fs::path file = dir.path() / (name + ".json");
   std::ofstream(file) << case_text;
   const std::string cols = (dir.path() / "columns").string();
@@ -145,14 +151,14 @@ void expect_resume_is_bit_identical(const TempDir& dir, const std::string& name,
 
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(run({"simulate", file.string(), "--out", whole.string(), "--column-dir", cols, "--quiet"},
-                dir.path(), name + "-whole"),
+                dir.path(), name + "-whole", ranks),
             0)
       << read_file(dir.path() / (name + "-whole.err"));
   const double whole_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_FALSE(fs::exists(whole / "checkpoint")) << "a finished run removes its checkpoint";
 
   auto child = start({"simulate", file.string(), "--out", killed.string(), "--column-dir", cols, "--quiet"},
-                     dir.path(), name + "-killed");
+                     dir.path(), name + "-killed", ranks);
   ASSERT_TRUE(kill_after_checkpoint(*child, killed, kill_at)) << "the run ended before its checkpoint";
   const double t_ckpt = checkpoint_time(killed);
   const auto ckpt_bytes = [&] {
@@ -162,8 +168,9 @@ void expect_resume_is_bit_identical(const TempDir& dir, const std::string& name,
   }();
 
   const auto t1 = std::chrono::steady_clock::now();
-  ASSERT_EQ(
-      run({"simulate", file.string(), "--out", killed.string(), "--resume"}, dir.path(), name + "-resume"), 0)
+  ASSERT_EQ(run({"simulate", file.string(), "--out", killed.string(), "--resume"}, dir.path(),
+                name + "-resume", ranks),
+            0)
       << read_file(dir.path() / (name + "-resume.err"));
   const double resume_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   std::printf(
@@ -216,6 +223,13 @@ TEST(CheckpointResume, FileColumnWithThePaperCodeLawResumesBitIdentically) {
 TEST(CheckpointResume, SubmergedRunKilledAfterACheckpointResumesBitIdentically) {
   TempDir dir;
   expect_resume_is_bit_identical(dir, "wet", kWet, 1.0, {"fluid_t001.250.vti"});
+}
+
+// Two MPI ranks (issue 17): the lattice decomposed, the checkpoint gathered by rank 0, the resumed run's
+// blocks taken from it.
+TEST(CheckpointResume, SubmergedRunOnTwoRanksKilledAfterACheckpointResumesBitIdentically) {
+  TempDir dir;
+  expect_resume_is_bit_identical(dir, "wet-2ranks", kWet, 1.0, {"fluid_t001.250.vti"}, 2);
 }
 
 TEST(CheckpointResume, SubmergedIbbRunKilledAfterACheckpointResumesBitIdentically) {
