@@ -1,4 +1,4 @@
-add_executable(runout runout.cpp case_input.cpp cmd_simulate.cpp cmd_case.cpp cmd_bench.cpp cmd_bench_lbm.cpp cmd_fluid.cpp cmd_campaign.cpp cmd_db.cpp cmd_exchange.cpp cmd_report.cpp)
+add_executable(runout runout.cpp case_input.cpp cmd_simulate.cpp cmd_case.cpp cmd_bench.cpp cmd_bench_lbm.cpp cmd_fluid.cpp cmd_permeability.cpp cmd_campaign.cpp cmd_db.cpp cmd_exchange.cpp cmd_report.cpp)
 target_include_directories(runout PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(runout PRIVATE runout_collapse runout_campaigns runout_fluidscene runout_report runout_db runout::lbmcore CLI11::CLI11)
 add_dependencies(runout runout_git_version)

@@ -106,8 +106,12 @@ Command add_fluid(CLI::App& app) {
   c.app->add_flag("--resolve", options->resolve,
                   "print the resolved scene (every default filled in) and exit");
   c.app->add_flag("--quiet", options->quiet, "print nothing on success");
+  const Command permeability = add_fluid_permeability(*c.app);
   c.needs_mpi = false;
-  c.run = [options] { return run_fluid(*options); };
+  c.run = [options, permeability] {
+    if (*permeability.app) return permeability.run();
+    return run_fluid(*options);
+  };
   return c;
 }
 
