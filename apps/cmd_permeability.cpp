@@ -161,7 +161,7 @@ int run_permeability(const PermeabilityCli& o) {
                       << std::setprecision(3) << tau << "  " << std::scientific << std::setprecision(4) << r.k
                       << "  " << r.k / r2 << "  " << std::fixed << std::setprecision(3)
                       << r.hydrodynamic_solid_fraction << "  " << std::scientific << std::setprecision(1)
-                      << r.reynolds << "  " << std::defaultfloat << r.steps << "  " << r.steady << "\n";
+                      << r.reynolds << "  " << std::defaultfloat << r.steps << "  " << r.steady << std::endl;
             if (!r.steady) status = kExitFailed;
             jw["runs"].push_back({{"coupling", fluid::to_string(coupling)},
                                   {"radius_ratio", ratio},
