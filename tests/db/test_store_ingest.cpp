@@ -4,6 +4,8 @@
 
 #include <map>
 
+#include "db/fluid_grid.hpp"
+#include "db/grain_set.hpp"
 #include "db_test_support.hpp"
 
 namespace runout::db::testing {
@@ -33,7 +35,7 @@ class Ingest : public ::testing::Test {
     EXPECT_EQ(row.status, "failed");
     EXPECT_NE(row.error.value_or("").find(reason_part), std::string::npos) << row.error.value_or("");
     EXPECT_FALSE(row.lease_holder.has_value());
-    for (const char* table : {"metrics", "series", "profiles", "grain_snapshots", "fluid_snapshots"})
+    for (const char* table : {"metrics", "series", "profiles", "grain_snapshot_sets", "fluid_snapshot_grids"})
       EXPECT_EQ(count(table), 0) << table;
     EXPECT_EQ(store.attempts(spec.id).back().outcome.value(), "failed");
     EXPECT_EQ(store.integrity_check(), "ok");
@@ -129,21 +131,26 @@ TEST_F(Ingest, SnapshotFilesAreIngestedAndARunWithoutThemHasNone) {
              "3,0.0024,0.0008,0.0,0.0,0\n");
   write_text(run_dir / "snapshots" / "notes.txt", "not a snapshot");
   ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
-  EXPECT_EQ(count("grain_snapshots"), 3);
-  EXPECT_EQ(count("fluid_snapshots"), 2);
-  Statement g = store.connection().prepare(
-      "SELECT x_m, y_m, r_m, speed_m_s FROM grain_snapshots WHERE run_id = ? AND t_tau_c = 3 AND grain = 2");
-  g.bind(1, spec.id);
-  ASSERT_TRUE(g.step());
-  EXPECT_DOUBLE_EQ(g.column_double(0), 0.012);
-  EXPECT_DOUBLE_EQ(g.column_double(2), 0.0009);
-  EXPECT_DOUBLE_EQ(g.column_double(3), 0.04);
-  Statement f = store.connection().prepare(
-      "SELECT ux_m_s, uy_m_s, fluid_fraction FROM fluid_snapshots WHERE run_id = ? AND x_m = 0.0008");
-  f.bind(1, spec.id);
-  ASSERT_TRUE(f.step());
-  EXPECT_DOUBLE_EQ(f.column_double(1), -0.02);
-  EXPECT_DOUBLE_EQ(f.column_double(2), 0.75);
+  EXPECT_EQ(count("grain_snapshot_sets"), 2);   // one row per snapshot time
+  EXPECT_EQ(count("fluid_snapshot_grids"), 1);  // one row per snapshot time
+  const std::vector<GrainSnapshotSet> grains = load_grain_snapshots(store.connection(), spec.id);
+  ASSERT_EQ(grains.size(), 2u);
+  EXPECT_EQ(grains[0].t_tau_c, 0.0);
+  EXPECT_EQ(grains[1].t_tau_c, 3.0);
+  ASSERT_EQ(grains[1].grain, (std::vector<std::int32_t>{1, 2}));
+  EXPECT_EQ(grains[1].x_m[1], 0.012f);  // float32: the nearest float to the file's value
+  EXPECT_EQ(grains[1].r_m[1], 0.0009f);
+  EXPECT_EQ(grains[1].speed_m_s[1], 0.04f);
+  const std::vector<FluidSnapshotGrid> fluid = load_fluid_snapshots(store.connection(), spec.id);
+  ASSERT_EQ(fluid.size(), 1u);
+  EXPECT_EQ(fluid[0].t_tau_c, 3.0);
+  EXPECT_EQ(fluid[0].nx, 2);
+  EXPECT_EQ(fluid[0].ny, 1);
+  EXPECT_DOUBLE_EQ(fluid[0].x0_m, 0.0008);
+  EXPECT_DOUBLE_EQ(fluid[0].dx_m, 0.0016);
+  EXPECT_EQ(fluid[0].uy_m_s[0], -0.02f);  // float32: the nearest float to the file's value
+  EXPECT_EQ(fluid[0].fluid_fraction[0], 0.75f);
+  EXPECT_EQ(fluid[0].fluid_fraction[1], 0.0f);
 
   // A rerun without snapshots (an older code's files) replaces them by none.
   LeasePolicy rerun = policy;
@@ -152,8 +159,8 @@ TEST_F(Ingest, SnapshotFilesAreIngestedAndARunWithoutThemHasNone) {
   ASSERT_TRUE(store.acquire_lease(spec.id, runner, kLease, rerun).acquired);
   fs::remove_all(run_dir / "snapshots");
   ASSERT_TRUE(store.complete(spec.id, runner, run_dir, run_end()).ingested);
-  EXPECT_EQ(count("grain_snapshots"), 0);
-  EXPECT_EQ(count("fluid_snapshots"), 0);
+  EXPECT_EQ(count("grain_snapshot_sets"), 0);
+  EXPECT_EQ(count("fluid_snapshot_grids"), 0);
 }
 
 TEST_F(Ingest, MalformedSnapshotFailsTheRunNamingFileAndLine) {
@@ -161,6 +168,15 @@ TEST_F(Ingest, MalformedSnapshotFailsTheRunNamingFileAndLine) {
   write_text(run_dir / "snapshots" / "fluid_t001.000.csv",
              "t_tau_c,x_m,y_m,ux_m_s,uy_m_s,fluid_fraction\n1,0.1,0.1,0,0,1.5\n");
   expect_failed_without_rows("fluid_t001.000.csv line 2 column fluid_fraction");
+}
+
+// One row per run and time: two files with blocks of one time would be two rows of one key.
+TEST_F(Ingest, TwoFluidSnapshotFilesOfOneTimeFailTheRun) {
+  write_run_files(run_dir);
+  const std::string blocks = "t_tau_c,x_m,y_m,ux_m_s,uy_m_s,fluid_fraction\n1,0.1,0.1,0,0,1\n";
+  write_text(run_dir / "snapshots" / "fluid_t001.000.csv", blocks);
+  write_text(run_dir / "snapshots" / "fluid_t1.csv", blocks);
+  expect_failed_without_rows("fluid_t1.csv: a second fluid snapshot at t_tau_c 1");
 }
 
 TEST_F(Ingest, SnapshotGrainTwiceAtOneTimeFailsTheRun) {
