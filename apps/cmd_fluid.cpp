@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "apps/cmd_permeability.hpp"
 #include "apps/commands.hpp"
 #include "common/errors.hpp"
 #include "fluid/run_scene.hpp"

@@ -2,6 +2,8 @@
 // (any layout column.from_file reads) for each coupling, hydrodynamic radius ratio and tau asked for
 // (fluid/permeability.hpp for the set-up, docs/VALIDATION.md for the measured table). Bad input -> exit 2
 // naming the option and the value, nothing written.
+#include "apps/cmd_permeability.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <iomanip>

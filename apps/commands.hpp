@@ -50,9 +50,6 @@ std::vector<Command> add_bench_commands(CLI::App& app);
 Command add_bench_lbm(CLI::App& bench);
 /// `runout fluid SCENE.json --out DIR` (apps/cmd_fluid.cpp): a fluid-only scene.
 Command add_fluid(CLI::App& app);
-/// `runout fluid permeability ...` (apps/cmd_permeability.cpp): Darcy permeability of windows of a grain
-/// list.
-Command add_fluid_permeability(CLI::App& fluid);
 /// `runout validate|plan|run` (apps/cmd_campaign.cpp): studies, the runner, the database.
 std::vector<Command> add_campaign_commands(CLI::App& app);
 /// `runout status|show` (apps/cmd_db.cpp): what a results database holds.
