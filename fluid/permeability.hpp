@@ -18,7 +18,7 @@
 //   and k_whole = nu U / g_eq, U the superficial velocity of the window plus buffers (the flux per height
 //   is the same through every cross-section). That leaves the faces: the flow contracts from the buffer's
 //   plug flow into the pores and expands again, a resistance of the faces, not of the packing (k_whole is
-//   5-15 % low on a square array 4-16 unit cells long, test CutWindowBetweenBuffersMatchesThePeriodicArray).
+//   3.5-11 % low on a square array 4-8 unit cells long, docs/VALIDATION.md).
 //   So k is measured on the interior only, as a pressure-tap experiment does: the macroscopic pressure
 //   gradient dp/dx is the least-squares slope of the fluid-averaged pressure of the node columns more than
 //   `interior_margin` cells inside either face, and k = nu U / (g - dp/dx) (Darcy with body force and
