@@ -10,6 +10,7 @@
 #include <string>
 
 #include "tests/support/run_cli.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace {
 
@@ -17,30 +18,14 @@ namespace fs = std::filesystem;
 using Result = runout::testing::CliResult;
 Result run(const std::string& args) { return runout::testing::run_cli(RUNOUT_EXE, args); }
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() / ("runout-executor-" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  const fs::path& path() const { return path_; }
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name) << text;
-    return path_ / name;
-  }
-
- private:
-  fs::path path_;
-};
+using runout::testing::TempDir;
 
 const char* const kTinyStudy = R"({"name": "tiny", "description": "one tiny dry run",
   "base": {"aspect_ratio": 0.2, "t_end_tau_c": 0.5, "grains": {"scale": 4}, "fluid": "none", "seed": 1},
   "vary": {"volume_cm3": [2000, 3000]}})";
 
 TEST(CliExecutorBadInput, EachBadFlagIsNamedWithItsValueAndNothingIsWritten) {
-  TempDir dir;
+  TempDir dir("runout-executor");
   const fs::path study = dir.write("tiny.json", kTinyStudy);
   const fs::path db = dir.path() / "x.db";
   const std::string base = "run " + study.string() + " --db " + db.string() + " ";
@@ -64,7 +49,7 @@ TEST(CliExecutorBadInput, EachBadFlagIsNamedWithItsValueAndNothingIsWritten) {
 }
 
 TEST(CliExecutorBadInput, CollectNeedsAnExistingDatabaseAndStudy) {
-  TempDir dir;
+  TempDir dir("runout-executor");
   const Result none = run("collect --db " + (dir.path() / "none.db").string());
   EXPECT_EQ(none.exit_code, 2) << none.output;
   EXPECT_NE(none.output.find("no results database"), std::string::npos) << none.output;
@@ -72,7 +57,7 @@ TEST(CliExecutorBadInput, CollectNeedsAnExistingDatabaseAndStudy) {
 }
 
 TEST(CliExecutor, WithoutSbatchTheSlurmExecutorSaysSoAndRunsNothing) {
-  TempDir dir;
+  TempDir dir("runout-executor");
   const fs::path study = dir.write("tiny.json", kTinyStudy);
   const fs::path db = dir.path() / "x.db";
   const Result r =
@@ -92,7 +77,7 @@ double total_core_hours(const std::string& output) {
 }
 
 TEST(CliExecutor, PlanCoreHoursAreRanksTimesTheOneCoreEstimate) {
-  TempDir dir;
+  TempDir dir("runout-executor");
   const fs::path study = dir.write("tiny.json", kTinyStudy);
   const std::string base = "plan " + study.string() + " --db " + (dir.path() / "x.db").string();
   const Result one = run(base);

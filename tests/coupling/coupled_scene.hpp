@@ -4,6 +4,7 @@
 
 #include <mpi.h>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -68,5 +69,18 @@ class CoupledScene {
   FixLbmPsm* fix_ = nullptr;
   bool first_ = true;
 };
+
+/// Momentum of fluid + grains + the impulse the fix still owes the grains (its pending sub-step loads): the
+/// quantity the coupling conserves per step.
+inline std::array<double, 2> total_momentum(CoupledScene& scene) {
+  const GrainState g = scene.lmp().gather();
+  std::array<double, 2> p = scene.fix().fluid_momentum();
+  const auto owed = scene.fix().pending_impulse();
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    p[0] += g.m[i] * g.vx[i];
+    p[1] += g.m[i] * g.vy[i];
+  }
+  return {p[0] + owed[0], p[1] + owed[1]};
+}
 
 }  // namespace runout::testing

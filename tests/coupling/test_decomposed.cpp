@@ -19,16 +19,7 @@
 namespace runout {
 namespace {
 
-std::array<double, 2> total_momentum(testing::CoupledScene& scene) {
-  const GrainState g = scene.lmp().gather();
-  std::array<double, 2> p = scene.fix().fluid_momentum();
-  const auto owed = scene.fix().pending_impulse();
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    p[0] += g.m[i] * g.vx[i];
-    p[1] += g.m[i] * g.vy[i];
-  }
-  return {p[0] + owed[0], p[1] + owed[1]};
-}
+using testing::total_momentum;
 
 testing::SceneSpec scene_spec() {
   testing::SceneSpec s;
