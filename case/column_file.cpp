@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include "case/case_identity.hpp"
+#include "case/text_fields.hpp"
 #include "common/errors.hpp"
 #include "common/param_table.hpp"
 
@@ -24,34 +25,10 @@ constexpr int kAuthorsStateColumns = 28;  // write_DEM's "i r x1 x2 x3 v1 v2 v3 
   throw InputError(kField, path + " line " + std::to_string(line) + ": " + value, what);
 }
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
-}
-
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(s);
-  while (std::getline(in, cell, sep)) out.push_back(trim(cell));
-  if (!s.empty() && s.back() == sep) out.push_back("");
-  return out;
-}
-
-std::vector<std::string> split_ws(const std::string& s) {
-  std::istringstream in(s);
-  return {std::istream_iterator<std::string>(in), std::istream_iterator<std::string>()};
-}
-
-/// The whole text is one finite number.
-bool parse_number(const std::string& text, double& v) {
-  if (text.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  v = std::strtod(text.c_str(), &end);
-  return end == text.c_str() + text.size() && errno == 0 && std::isfinite(v);
-}
+using text::parse_number;
+using text::split;
+using text::split_ws;
+using text::trim;
 
 struct Line {
   int number;

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "case/text_fields.hpp"
 #include "common/errors.hpp"
 
 namespace runout::crosscheck {
@@ -14,36 +15,14 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double parse_number(const std::string& text, const std::string& where) {
-  std::size_t used = 0;
+double parse_number(const std::string& field, const std::string& where) {
   double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty() || !std::isfinite(v))
-    throw InputError(where, text.empty() ? "\"\"" : text, "a number");
+  if (!text::parse_number(field, v)) throw InputError(where, field.empty() ? "\"\"" : field, "a number");
   return v;
 }
 
 std::vector<std::string> split(const std::string& line, bool csv) {
-  std::vector<std::string> out;
-  if (csv) {
-    std::stringstream ss(line);
-    std::string field;
-    while (std::getline(ss, field, ',')) out.push_back(field);
-    if (!line.empty() && line.back() == ',') out.emplace_back();
-  } else {
-    std::istringstream ss(line);
-    std::string field;
-    while (ss >> field) out.push_back(field);
-  }
-  for (auto& f : out) {
-    while (!f.empty() && (f.back() == '\r' || f.back() == ' ')) f.pop_back();
-    while (!f.empty() && f.front() == ' ') f.erase(f.begin());
-  }
-  return out;
+  return csv ? text::split(line, ',') : text::split_ws(line);
 }
 
 void push(State& s, double x, double y, double r, double vx, double vy, double omega, double fx, double fy,
