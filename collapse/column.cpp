@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "case/column_file.hpp"
 #include "case/contact_law.hpp"
@@ -20,6 +21,7 @@
 #include "common/run_layout.hpp"
 #include "domain.h"
 #include "lammps.h"
+#include "lbmcore/disc_coverage.hpp"
 #include "modify.h"
 
 namespace runout {
@@ -297,17 +299,22 @@ const char* to_string(ColumnCache c) {
 
 ColumnStats column_stats(const GrainState& s, const CaseGeometry& geo) {
   ColumnStats c;
+  // The bulk window [m, L_i - m] x [m, H_i - m], m = 3 d_max, holds each disc's area inside it exactly.
+  // (Whole discs counted by their centre overstate the fraction by ~d / window: a quick-scale column, whose
+  // window is a few diameters tall, read 1.24.) No window (a column under 6 d_max tall or long): NaN, no
+  // value.
   const double m = 6.0 * geo.r_max;
+  const double x0 = m, x1 = geo.L_i - m, y0 = m, y1 = geo.H_i - m;
+  const bool window = x1 > x0 && y1 > y0;
   double area = 0.0, area_bulk = 0.0;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    const double a = kPi * s.r[i] * s.r[i];
-    area += a;
-    if (s.x[i] > m && s.x[i] < geo.L_i - m && s.y[i] > m && s.y[i] < geo.H_i - m) area_bulk += a;
+    area += kPi * s.r[i] * s.r[i];
+    if (window) area_bulk += lbm::circle_rectangle_area(s.x[i], s.y[i], s.r[i], x0, y0, x1, y1);
     c.height = std::max(c.height, s.y[i] + s.r[i]);
     c.length = std::max(c.length, s.x[i] + s.r[i]);
   }
   c.packing_box = area / (geo.L_i * geo.H_i);
-  c.packing_bulk = area_bulk / ((geo.L_i - 2 * m) * (geo.H_i - 2 * m));
+  c.packing_bulk = window ? area_bulk / ((x1 - x0) * (y1 - y0)) : std::numeric_limits<double>::quiet_NaN();
   return c;
 }
 

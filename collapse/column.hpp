@@ -98,7 +98,7 @@ PreparedColumn load_column(const CaseSpec& spec, MPI_Comm comm, const std::strin
 /// Packing and dimensions of a column at rest (rank 0's gathered state).
 struct ColumnStats {
   double packing_box = 0.0;   // disc area / (L_i H_i): the bounding box, as the authors measure it
-  double packing_bulk = 0.0;  // disc area fraction 3 d_max (by centre) away from the walls and the top
+  double packing_bulk = 0.0;  // disc area fraction inside 3 d_max of the walls and the top (NaN: too small)
   double height = 0.0;        // highest grain top [m]
   double length = 0.0;        // furthest grain edge [m]
 };

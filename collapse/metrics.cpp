@@ -56,8 +56,10 @@ const std::vector<MetricDefinition> kCatalogue = {
      [](M m) -> json { return st(m).deposited; }},
     {"packing_fraction", "1", "disc area / (L_i H_i) after relaxation (the bounding box, as the authors)",
      kAll, [](M m) -> json { return st(m).packing_box; }},
-    {"packing_fraction_bulk", "1", "disc area fraction away from walls and top (3 d_max margins)", kAll,
-     [](M m) -> json { return st(m).packing_bulk; }},
+    {"packing_fraction_bulk", "1",
+     "disc area fraction of the window 3 d_max inside the walls and the top (each disc clipped to it; null "
+     "when the column is under 6 d_max tall)",
+     kAll, [](M m) -> json { return st(m).packing_bulk; }},
     {"L_i", "m", "initial column length (gate position), sqrt(V / a)", kAll,
      [](M m) -> json { return m.run->geo.L_i; }},
     {"H_i", "m", "initial column height, a L_i", kAll, [](M m) -> json { return m.run->geo.H_i; }},

@@ -9,9 +9,9 @@
 #include <memory>
 
 #include "atom.h"
-#include "collapse/collapse_run.hpp"
 #include "case/dem_setup.hpp"
 #include "case/measure.hpp"
+#include "collapse/collapse_run.hpp"
 #include "lammps.h"
 #include "library.h"
 
@@ -48,8 +48,39 @@ class PreparedColumnTest : public ::testing::Test {
   static inline std::unique_ptr<PreparedColumn> column_;
 };
 
+// The bulk packing counts each disc's area inside the window [3 d_max, L_i - 3 d_max] x [3 d_max, H_i - 3
+// d_max]: a square lattice of touching discs (spacing 2r) fills any window whose sides are whole spacings
+// with exactly pi/4, wherever its edges cut the discs. A disc centred just inside an edge counts half its
+// area (counting whole discs by their centre counted all of it). A column under 6 d_max tall has no window:
+// NaN.
+TEST(ColumnStats, BulkPackingClipsDiscsToTheWindow) {
+  const double r = 1e-3;
+  CaseGeometry g{};
+  g.r_max = r;                  // window margin m = 6 r
+  g.L_i = 12 * r + 10 * 2 * r;  // window 10 x 4 spacings
+  g.H_i = 12 * r + 4 * 2 * r;
+  GrainState s;
+  for (int i = 0; i * 2 * r <= g.L_i + 2 * r; ++i)
+    for (int j = 0; j * 2 * r <= g.H_i + 2 * r; ++j) {
+      s.tag.push_back(static_cast<int>(s.tag.size()) + 1);
+      s.x.push_back(0.37 * r + i * 2 * r);  // rows and columns cut by every window edge
+      s.y.push_back(0.81 * r + j * 2 * r);
+      s.r.push_back(r);
+    }
+  const double pi = std::acos(-1.0);
+  EXPECT_NEAR(column_stats(s, g).packing_bulk, pi / 4, 1e-12);
+  GrainState one;
+  one.tag = {1};
+  one.x = {6 * r + 1e-12 * r};  // on the window's left edge, mid-height
+  one.y = {10 * r};
+  one.r = {r};
+  EXPECT_NEAR(column_stats(one, g).packing_bulk, (pi * r * r / 2) / (20 * r * 8 * r), 1e-9);
+  g.H_i = 11.9 * r;  // under 12 r_max: no window
+  EXPECT_TRUE(std::isnan(column_stats(s, g).packing_bulk));
+}
+
 // Packing within [0.80, 0.86] (the paper: 84%) and the column within 2% of the requested L_i x H_i. The
-// packing is the area fraction of the bulk, 3 d_max away from the walls and the top (by centre): the trimmed
+// packing is the area fraction of the bulk, 3 d_max inside the walls and the top (discs clipped): the trimmed
 // top's roughness lowers the bounding-box fraction by ~r / H_i, which at grain scale 2 is 3%.
 TEST_F(PreparedColumnTest, PackingAndDimensions) {
   const CaseGeometry g = case_geometry(spec_);
