@@ -18,6 +18,9 @@ Then:
 3. A dry run on two ranks (--ranks-per-run 2: srun --mpi=pmix -n 2): done, its provenance says 2 ranks.
    `runout collect` afterwards ingests nothing (idempotent).
 
+With `--study PATH` only point 1 runs, on that study instead of the smoke study: how a heavier study (e.g.
+tests/slurm/quick_submerged.json, issue 17's quick-scale submerged acceptance) is checked both ways by hand.
+
 Exit 77 (ctest: skipped) only when the Slurm or munge binaries are absent, saying which.
 """
 
@@ -239,8 +242,131 @@ def check_same_as_local(local, slurm, study):
                  (study, run_id, local["series"].get(run_id), slurm["series"].get(run_id)))
 
 
+
+def checkpoint_resume_and_ranks(exe, env, work, t0):
+    """Points 2 and 3 of the module docstring."""
+
+    # 2. Cancelled mid-run, resubmitted, resumed from its checkpoint.
+    study = os.path.join(work, "ckpt.json")
+    with open(study, "w") as f:
+        json.dump({"name": "slurm_ckpt", "description": "a run cancelled in Slurm and resumed",
+                   "base": {"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 3,
+                            "grains": {"scale": 4.0}, "output": {"checkpoint_interval_tau_c": 0.5}},
+                   "vary": {"seed": [7]}}, f)
+    runout(exe, ["run", study, "--db", "local.db"], env, work, "ckpt-local", 0)
+    out = open(os.path.join(work, "ckpt-slurm1.out"), "w")
+    submitter = subprocess.Popen([exe, "run", study, "--db", "slurm.db", "--executor", "slurm"],
+                                 stdout=out, stderr=subprocess.STDOUT, env=env, cwd=work)
+    runs = os.path.join(work, "slurm.runs", "runs")
+    local_view = db_view(os.path.join(work, "local.db"), "slurm_ckpt")
+    run_id = local_view["ids"][0]
+    run_dir = os.path.join(runs, run_id)
+    manifest = os.path.join(run_dir, "checkpoint", "manifest.json")
+
+    def checkpoint_time():  # the manifest is replaced by rename: complete or absent
+        try:
+            with open(manifest) as f:
+                return json.load(f)["t_tau_c"]
+        except (OSError, ValueError, KeyError):
+            return None
+
+    # A checkpoint past the start (the first is written at t = 0), so that the resume skips real work.
+    end = time.time() + 120
+    while time.time() < end and (checkpoint_time() or 0) < 0.5 and submitter.poll() is None:
+        time.sleep(0.05)
+    t_ckpt = checkpoint_time()
+    if t_ckpt is None or t_ckpt < 0.5:
+        cluster.dump()
+        fail("no checkpoint past t = 0 appeared in %s\n%s" % (run_dir, read(out.name)))
+    task = read(os.path.join(run_dir, "slurm_task")).split()[0]
+    _, status = runout(exe, ["status", "--db", "slurm.db"], env, work, "status-running", 0)
+    if "Slurm task %s: running" % task not in status:
+        fail("runout status does not show the task running:\n" + status)
+    _, status = runout(exe, ["status", "--db", "slurm.db"], dict(env, PATH="/nonexistent"), work,
+                       "status-no-squeue", 0)
+    if "squeue is not on PATH" not in status or "the database view only" not in status:
+        fail("runout status without squeue does not say so:\n" + status)
+    subprocess.run(["scancel", task], env=env, check=True)
+    rc = submitter.wait(60)
+    out.close()
+    text = read(out.name)
+    if rc != 1 or "1 ended unfinished" not in text:
+        fail("the submitter of the cancelled task: exit %d\n%s" % (rc, text))
+    if os.path.exists(os.path.join(run_dir, "metrics.json")):
+        fail("the cancelled task finished before scancel (make the run longer)")
+    # Released once: a collect now finds nothing held by a Slurm task (not the released run again).
+    _, text = runout(exe, ["collect", "--db", "slurm.db"], env, work, "collect-released", 0)
+    if "0 ingested, 0 failed, 0 ended unfinished" not in text or "0 still queued" not in text:
+        fail("collect after the release:\n" + text)
+    # Resubmitted without waiting; `runout collect` ingests it once its task has ended.
+    rc, text = runout(exe, ["run", study, "--db", "slurm.db", "--executor", "slurm", "--no-wait"], env, work,
+                      "ckpt-slurm2", 0)
+    if "resumed from its checkpoint" not in text:
+        fail("the resubmission did not resume:\n" + text)
+    end = time.time() + 120
+    collected = ""
+    while time.time() < end:
+        _, collected = runout(exe, ["collect", "--db", "slurm.db", "--study", "slurm_ckpt"], env, work,
+                              "collect-ckpt", 0)
+        if "1 ingested" in collected:
+            break
+        if "0 ingested, 0 failed, 0 ended unfinished" not in collected or \
+                "1 still queued or running" not in collected:
+            fail("collect while the resumed task runs:\n" + collected)
+        time.sleep(1)
+    if "1 ingested" not in collected:
+        fail("collect never ingested the resumed run:\n" + collected)
+    slurm_view = db_view(os.path.join(work, "slurm.db"), "slurm_ckpt")
+    prov = slurm_view["provenance"][run_id]
+    if prov.get("resumed") is not True or prov.get("resumed_from_t_tau_c", -1) < t_ckpt - 1e-9:
+        fail("provenance does not say resumed from t >= %s: %s" % (t_ckpt, prov))
+    outcomes = [a[1] for a in slurm_view["attempts"][run_id]]
+    if outcomes != ["interrupted", "done"]:
+        fail("attempts of the cancelled run: %s (expected interrupted, done)" % slurm_view["attempts"][run_id])
+    check_same_as_local(local_view, slurm_view, "slurm_ckpt")
+    print("cancelled task %s after its checkpoint at t = %s tau_c; resubmitted, resumed, metrics equal "
+          "(%.1f s)" % (task, t_ckpt, time.time() - t0), flush=True)
+
+    # 3. Two MPI ranks per run: srun -n 2 (PMIx) starts one run on both ranks.
+    ranks_study = os.path.join(work, "ranks.json")
+    with open(ranks_study, "w") as f:
+        json.dump({"name": "slurm_ranks", "description": "one dry run on two ranks",
+                   "base": {"volume_cm3": 2000, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 0.5,
+                            "grains": {"scale": 4}},
+                   "vary": {"seed": [1]}}, f)
+    runout(exe, ["run", ranks_study, "--db", "slurm.db", "--executor", "slurm", "--ranks-per-run", "2"], env,
+           work, "ranks-slurm", 0)
+    ranks_view = db_view(os.path.join(work, "slurm.db"), "slurm_ranks")
+    ranks_run = ranks_view["ids"][0]
+    if ranks_view["status"][ranks_run] != "done" or ranks_view["provenance"][ranks_run].get("mpi_ranks") != 2:
+        fail("the two-rank run: %s, provenance %s" % (ranks_view["status"][ranks_run],
+                                                       ranks_view["provenance"].get(ranks_run)))
+    print("a run on 2 ranks through srun: done, mpi_ranks 2 (%.1f s)" % (time.time() - t0), flush=True)
+
+    # Nothing left to ingest: collect is idempotent.
+    _, text = runout(exe, ["collect", "--db", "slurm.db"], env, work, "collect", 0)
+    if "0 ingested" not in text:
+        fail("collect after everything was ingested:\n" + text)
+
+
+def study_name_and_size(path):
+    """The study's name and run count, from `runout validate`-checked JSON: name, and the product of `vary`."""
+    with open(path) as f:
+        spec = json.load(f)
+    count = 1
+    for values in spec.get("vary", {}).values():
+        count *= len(values)
+    return spec["name"], count
+
+
 def main():
     exe, source = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+    only_study = None
+    if len(sys.argv) == 5 and sys.argv[3] == "--study":
+        only_study = os.path.abspath(sys.argv[4])
+    elif len(sys.argv) != 3:
+        print("usage: test_slurm_study.py RUNOUT SOURCE_DIR [--study STUDY.json]")
+        return 2
     missing = [b for b in DAEMONS + CLIENTS if shutil.which(b) is None]
     if missing:
         print("SKIPPED: the Slurm/munge binaries %s are not installed (scripts/install-deps.sh installs "
@@ -258,123 +384,26 @@ def main():
         cluster.start()
         print("private Slurm up in %.1f s (%s)" % (time.time() - t0, cluster.conf), flush=True)
 
-        # 1. The smoke study, both ways.
-        smoke = os.path.join(source, "campaigns", "smoke.json")
-        runout(exe, ["run", smoke, "--db", "local.db", "--jobs", "2"], env, work, "smoke-local", 0)
-        rc, text = runout(exe, ["run", smoke, "--db", "slurm.db", "--executor", "slurm", "--array-limit", "2"],
-                          env, work, "smoke-slurm", 0)
-        if "submitted 8 run(s) as Slurm job" not in text or "8 done" not in text:
-            fail("smoke through Slurm:\n" + text)
-        check_same_as_local(db_view(os.path.join(work, "local.db"), "smoke"),
-                            db_view(os.path.join(work, "slurm.db"), "smoke"), "smoke")
-        print("smoke: 8 runs through Slurm, ids and metrics equal to the local executor's (%.1f s)" %
-              (time.time() - t0), flush=True)
-
-        # 2. Cancelled mid-run, resubmitted, resumed from its checkpoint.
-        study = os.path.join(work, "ckpt.json")
-        with open(study, "w") as f:
-            json.dump({"name": "slurm_ckpt", "description": "a run cancelled in Slurm and resumed",
-                       "base": {"volume_cm3": 10000, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 3,
-                                "grains": {"scale": 4.0}, "output": {"checkpoint_interval_tau_c": 0.5}},
-                       "vary": {"seed": [7]}}, f)
-        runout(exe, ["run", study, "--db", "local.db"], env, work, "ckpt-local", 0)
-        out = open(os.path.join(work, "ckpt-slurm1.out"), "w")
-        submitter = subprocess.Popen([exe, "run", study, "--db", "slurm.db", "--executor", "slurm"],
-                                     stdout=out, stderr=subprocess.STDOUT, env=env, cwd=work)
-        runs = os.path.join(work, "slurm.runs", "runs")
-        local_view = db_view(os.path.join(work, "local.db"), "slurm_ckpt")
-        run_id = local_view["ids"][0]
-        run_dir = os.path.join(runs, run_id)
-        manifest = os.path.join(run_dir, "checkpoint", "manifest.json")
-
-        def checkpoint_time():  # the manifest is replaced by rename: complete or absent
-            try:
-                with open(manifest) as f:
-                    return json.load(f)["t_tau_c"]
-            except (OSError, ValueError, KeyError):
-                return None
-
-        # A checkpoint past the start (the first is written at t = 0), so that the resume skips real work.
-        end = time.time() + 120
-        while time.time() < end and (checkpoint_time() or 0) < 0.5 and submitter.poll() is None:
-            time.sleep(0.05)
-        t_ckpt = checkpoint_time()
-        if t_ckpt is None or t_ckpt < 0.5:
-            cluster.dump()
-            fail("no checkpoint past t = 0 appeared in %s\n%s" % (run_dir, read(out.name)))
-        task = read(os.path.join(run_dir, "slurm_task")).split()[0]
-        _, status = runout(exe, ["status", "--db", "slurm.db"], env, work, "status-running", 0)
-        if "Slurm task %s: running" % task not in status:
-            fail("runout status does not show the task running:\n" + status)
-        _, status = runout(exe, ["status", "--db", "slurm.db"], dict(env, PATH="/nonexistent"), work,
-                           "status-no-squeue", 0)
-        if "squeue is not on PATH" not in status or "the database view only" not in status:
-            fail("runout status without squeue does not say so:\n" + status)
-        subprocess.run(["scancel", task], env=env, check=True)
-        rc = submitter.wait(60)
-        out.close()
-        text = read(out.name)
-        if rc != 1 or "1 ended unfinished" not in text:
-            fail("the submitter of the cancelled task: exit %d\n%s" % (rc, text))
-        if os.path.exists(os.path.join(run_dir, "metrics.json")):
-            fail("the cancelled task finished before scancel (make the run longer)")
-        # Released once: a collect now finds nothing held by a Slurm task (not the released run again).
-        _, text = runout(exe, ["collect", "--db", "slurm.db"], env, work, "collect-released", 0)
-        if "0 ingested, 0 failed, 0 ended unfinished" not in text or "0 still queued" not in text:
-            fail("collect after the release:\n" + text)
-        # Resubmitted without waiting; `runout collect` ingests it once its task has ended.
-        rc, text = runout(exe, ["run", study, "--db", "slurm.db", "--executor", "slurm", "--no-wait"], env, work,
-                          "ckpt-slurm2", 0)
-        if "resumed from its checkpoint" not in text:
-            fail("the resubmission did not resume:\n" + text)
-        end = time.time() + 120
-        collected = ""
-        while time.time() < end:
-            _, collected = runout(exe, ["collect", "--db", "slurm.db", "--study", "slurm_ckpt"], env, work,
-                                  "collect-ckpt", 0)
-            if "1 ingested" in collected:
-                break
-            if "0 ingested, 0 failed, 0 ended unfinished" not in collected or \
-                    "1 still queued or running" not in collected:
-                fail("collect while the resumed task runs:\n" + collected)
-            time.sleep(1)
-        if "1 ingested" not in collected:
-            fail("collect never ingested the resumed run:\n" + collected)
-        slurm_view = db_view(os.path.join(work, "slurm.db"), "slurm_ckpt")
-        prov = slurm_view["provenance"][run_id]
-        if prov.get("resumed") is not True or prov.get("resumed_from_t_tau_c", -1) < t_ckpt - 1e-9:
-            fail("provenance does not say resumed from t >= %s: %s" % (t_ckpt, prov))
-        outcomes = [a[1] for a in slurm_view["attempts"][run_id]]
-        if outcomes != ["interrupted", "done"]:
-            fail("attempts of the cancelled run: %s (expected interrupted, done)" % slurm_view["attempts"][run_id])
-        check_same_as_local(local_view, slurm_view, "slurm_ckpt")
-        print("cancelled task %s after its checkpoint at t = %s tau_c; resubmitted, resumed, metrics equal "
-              "(%.1f s)" % (task, t_ckpt, time.time() - t0), flush=True)
-
-        # 3. Two MPI ranks per run: srun -n 2 (PMIx) starts one run on both ranks.
-        ranks_study = os.path.join(work, "ranks.json")
-        with open(ranks_study, "w") as f:
-            json.dump({"name": "slurm_ranks", "description": "one dry run on two ranks",
-                       "base": {"volume_cm3": 2000, "aspect_ratio": 0.2, "fluid": "none", "t_end_tau_c": 0.5,
-                                "grains": {"scale": 4}},
-                       "vary": {"seed": [1]}}, f)
-        runout(exe, ["run", ranks_study, "--db", "slurm.db", "--executor", "slurm", "--ranks-per-run", "2"], env,
-               work, "ranks-slurm", 0)
-        ranks_view = db_view(os.path.join(work, "slurm.db"), "slurm_ranks")
-        ranks_run = ranks_view["ids"][0]
-        if ranks_view["status"][ranks_run] != "done" or ranks_view["provenance"][ranks_run].get("mpi_ranks") != 2:
-            fail("the two-rank run: %s, provenance %s" % (ranks_view["status"][ranks_run],
-                                                           ranks_view["provenance"].get(ranks_run)))
-        print("a run on 2 ranks through srun: done, mpi_ranks 2 (%.1f s)" % (time.time() - t0), flush=True)
-
-        # Nothing left to ingest: collect is idempotent.
-        _, text = runout(exe, ["collect", "--db", "slurm.db"], env, work, "collect", 0)
-        if "0 ingested" not in text:
-            fail("collect after everything was ingested:\n" + text)
+        # 1. The smoke study (or --study), both ways.
+        first = only_study or os.path.join(source, "campaigns", "smoke.json")
+        name, count = study_name_and_size(first)
+        t_start = time.time()
+        runout(exe, ["run", first, "--db", "local.db", "--jobs", "2"], env, work, name + "-local", 0)
+        t_local = time.time()
+        rc, text = runout(exe, ["run", first, "--db", "slurm.db", "--executor", "slurm", "--array-limit", "2"],
+                          env, work, name + "-slurm", 0)
+        if "submitted %d run(s) as Slurm job" % count not in text or "%d done" % count not in text:
+            fail("%s through Slurm:\n%s" % (name, text))
+        check_same_as_local(db_view(os.path.join(work, "local.db"), name),
+                            db_view(os.path.join(work, "slurm.db"), name), name)
+        print("%s: %d runs through Slurm, ids and metrics equal to the local executor's (local %.1f s, "
+              "Slurm %.1f s)" % (name, count, t_local - t_start, time.time() - t_local), flush=True)
+        if not only_study:
+            checkpoint_resume_and_ranks(exe, env, work, t0)
         ok = True
     finally:
         cluster.stop()
-        left = [name for name, p in cluster.procs if p.poll() is None]
+        left = [daemon for daemon, p in cluster.procs if p.poll() is None]
         if not ok:
             cluster.dump([os.path.join(cluster.root, "slurmctld.log"), os.path.join(cluster.root, "slurmd.log")])
             sys.stderr.write("work folder kept: %s\n" % work)
