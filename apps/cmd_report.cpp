@@ -29,6 +29,7 @@ struct Source {
   std::string database;
   std::string study;
   std::string claims = std::string(RUNOUT_SOURCE_DIR) + "/report/claims.json";
+  std::string model;  // --model: one model of the study ("" = every model, side by side)
 };
 
 void add_source_options(CLI::App& app, Source& s) {
@@ -36,6 +37,9 @@ void add_source_options(CLI::App& app, Source& s) {
   app.add_option("--study", s.study, "study name (default: the only study in the database)");
   app.add_option("--claims", s.claims, "claims file (default: report/claims.json of the source tree)")
       ->capture_default_str();
+  app.add_option("--model", s.model,
+                 "only the runs of this model (physical, paper_code; default: every model of the study, side "
+                 "by side, never pooled)");
 }
 
 /// A failure that is the user's input (exit 2), as opposed to one of the machinery (exit 1).
@@ -74,7 +78,31 @@ report::StudyData load(const Source& s) {
     throw BadInput("--study " + study + ": no such study in " + s.database +
                    " (it holds: " + (names.empty() ? "none" : names) + ")");
   }
-  return report::load_study(*connection, study, current_commit(), RUNOUT_SIMULATION_CODE);
+  report::StudyData data = report::load_study(*connection, study, current_commit(), RUNOUT_SIMULATION_CODE);
+  if (s.model.empty()) return data;
+  const std::vector<std::string> models = data.models();
+  if (std::find(models.begin(), models.end(), s.model) == models.end()) {
+    std::string held;
+    for (const auto& m : models) held += (held.empty() ? "" : ", ") + m;
+    throw BadInput("--model " + s.model + ": no run of study " + study +
+                   " has this model (it holds: " + (held.empty() ? "no runs" : held) + ")");
+  }
+  return data.of_model(s.model);
+}
+
+/// The study's models in report order; a study with no run counts as one model (its output as before).
+std::vector<std::string> models_of(const report::StudyData& study) {
+  std::vector<std::string> models = study.models();
+  if (models.empty()) models.emplace_back(report::kPhysicalModel);
+  return models;
+}
+
+/// The verdicts per model: one model judges the study as it is (as before models existed).
+std::vector<report::ModelVerdicts> verdicts_by_model(const report::ClaimSet& claims,
+                                                     const report::StudyData& study) {
+  const std::vector<std::string> models = models_of(study);
+  if (models.size() == 1) return {{models.front(), report::evaluate_claims(claims, study)}};
+  return report::evaluate_claims_by_model(claims, study);
 }
 
 report::ClaimSet claims_of(const Source& s) {
@@ -109,12 +137,15 @@ struct ReportOptions {
 int run_report(const ReportOptions& o) {
   const report::StudyData study = load(o.source);
   const report::ClaimSet claims = claims_of(o.source);
-  const auto verdicts = report::evaluate_claims(claims, study);
-  const report::ReportTables tables = report::build_tables(study);
+  std::vector<report::ModelReport> models;
+  for (auto& v : verdicts_by_model(claims, study)) {
+    const report::StudyData one = models_of(study).size() == 1 ? study : study.of_model(v.model);
+    models.push_back({v.model, report::build_tables(one), std::move(v.results)});
+  }
   const auto render = [&](const std::string& format) {
-    if (format == "csv") return report::render_csv(tables);
-    if (format == "tex") return report::render_tex(tables, verdicts);
-    return report::render_markdown(tables, verdicts);
+    if (format == "csv") return report::render_csv(models);
+    if (format == "tex") return report::render_tex(models);
+    return report::render_markdown(models);
   };
   if (o.out_dir.empty()) {
     std::cout << render(o.format);
@@ -132,8 +163,19 @@ int run_report(const ReportOptions& o) {
   }
   if (o.no_figures) return kExitOk;
   std::cout.flush();  // our lines before the child's
-  const report::FigureOutcome figures = report::make_figures(
-      fs::path(RUNOUT_SOURCE_DIR) / "report" / "figures.py", o.source.database, study.name, out);
+  // One model: the figures in DIR, as before (with --model, of that model's runs). Several: each model's
+  // in DIR/model-NAME/.
+  const fs::path script = fs::path(RUNOUT_SOURCE_DIR) / "report" / "figures.py";
+  report::FigureOutcome figures;
+  if (models.size() == 1) {
+    figures = report::make_figures(script, o.source.database, study.name, out, o.source.model);
+  } else {
+    for (const auto& m : models) {
+      figures =
+          report::make_figures(script, o.source.database, study.name, out / ("model-" + m.model), m.model);
+      if (figures.state != report::FigureOutcome::State::written) break;
+    }
+  }
   switch (figures.state) {
     case report::FigureOutcome::State::written:
       return kExitOk;
@@ -174,12 +216,12 @@ report::ClaimSet check_claims(const CheckOptions& o, bool claims_given, bool ver
 int run_check(const CheckOptions& o, bool claims_given, bool version_given) {
   const report::StudyData study = load(o.source);
   const report::ClaimSet claims = check_claims(o, claims_given, version_given);
-  const auto verdicts = report::evaluate_claims(claims, study);
+  const auto by_model = verdicts_by_model(claims, study);
   if (o.json)
-    std::cout << report::claims_to_json(claims, study, verdicts).dump(2) << "\n";
+    std::cout << report::claims_to_json(claims, study, by_model).dump(2) << "\n";
   else
-    std::cout << report::render_claims_text(claims, study, verdicts);
-  return report::check_exit_code(verdicts) == 0 ? kExitOk : kExitCheckFailed;
+    std::cout << report::render_claims_text(claims, study, by_model);
+  return report::check_exit_code(by_model) == 0 ? kExitOk : kExitCheckFailed;
 }
 
 }  // namespace
@@ -204,8 +246,9 @@ std::vector<Command> add_report_commands(CLI::App& app) {
       "Each of the paper's claims (report/claims.json) on a study: SUPPORTED / CONTRADICTED / INCONCLUSIVE / "
       "N/A (version 3; versions 1-2: PASS / FAIL / N/A) with the effect, its interval, p raw and Holm and "
       "the "
-      "minimum detectable effect. Exit 0 when no claim is CONTRADICTED (FAIL), 3 when any is, 2 for bad "
-      "input");
+      "minimum detectable effect. A study that varies `model` gets one verdict column per model (physical, "
+      "then paper_code), each judged on that model's runs alone; --model NAME checks one. Exit 0 when no "
+      "claim is CONTRADICTED (FAIL) in any model's column, 3 when one is, 2 for bad input");
   add_source_options(*check, check_options->source);
   check->add_flag("--json", check_options->json, "one JSON object");
   auto* claims_version =

@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include "report/claims_internal.hpp"
 #include "report/format.hpp"
@@ -297,8 +298,19 @@ std::filesystem::path claims_file(const std::filesystem::path& report_dir, int v
 }
 
 std::vector<ClaimResult> evaluate_claims(const ClaimSet& claims, const StudyData& study) {
+  if (const auto models = study.models(); models.size() > 1)
+    throw std::invalid_argument("study \"" + study.name + "\" holds runs of " +
+                                std::to_string(models.size()) +
+                                " models: judge each apart (evaluate_claims_by_model), never pooled");
   return claims.version >= 3 ? detail::evaluate_claims_v3(claims, study)
                              : detail::evaluate_claims_v12(claims, study);
+}
+
+std::vector<ModelVerdicts> evaluate_claims_by_model(const ClaimSet& claims, const StudyData& study) {
+  std::vector<ModelVerdicts> out;
+  for (const std::string& model : study.models())
+    out.push_back({model, evaluate_claims(claims, study.of_model(model))});
+  return out;
 }
 
 }  // namespace runout::report

@@ -98,11 +98,23 @@ struct ClaimResult {
   std::string mde_scale;                 // "" (the effect's) or "log ratio"
 };
 
+/// The claims on a study of one model; std::invalid_argument for a study whose runs have several models
+/// (their runs must not be pooled: evaluate_claims_by_model).
 std::vector<ClaimResult> evaluate_claims(const ClaimSet& claims, const StudyData& study);
+
+/// The verdicts of one model's runs (StudyData::of_model): Holm over that model's evaluated claims.
+struct ModelVerdicts {
+  std::string model;
+  std::vector<ClaimResult> results;
+};
+/// One evaluate_claims per model of the study, in StudyData::models() order (physical first).
+std::vector<ModelVerdicts> evaluate_claims_by_model(const ClaimSet& claims, const StudyData& study);
 
 /// Versions 1-2: 0 when every evaluable claim passes (N/A allowed), 3 when any fails.
 /// Version 3: 0 when no claim is CONTRADICTED (SUPPORTED, INCONCLUSIVE and N/A allowed), 3 when any is.
 int check_exit_code(const std::vector<ClaimResult>& results);
+/// Several models: 3 when any model's column has a FAIL or CONTRADICTED claim, else 0.
+int check_exit_code(const std::vector<ModelVerdicts>& by_model);
 /// Version 3's verdict cells: "-0.031 [-0.040, -0.022]", "0.0040" / "<1e-4", "0.012 (log ratio)"; "" for NaN.
 std::string claim_effect_cell(const ClaimResult& r);
 std::string claim_p_cell(double p);
@@ -115,5 +127,12 @@ std::string render_claims_text(const ClaimSet& claims, const StudyData& study,
                                const std::vector<ClaimResult>& results);
 nlohmann::json claims_to_json(const ClaimSet& claims, const StudyData& study,
                               const std::vector<ClaimResult>& results);
+/// Several models side by side: one verdict column per model (its verdict, effect and interval as the
+/// one-model table gives them), the details of each below, one summary line per model. With one model,
+/// exactly render_claims_text / claims_to_json of that model.
+std::string render_claims_text(const ClaimSet& claims, const StudyData& study,
+                               const std::vector<ModelVerdicts>& by_model);
+nlohmann::json claims_to_json(const ClaimSet& claims, const StudyData& study,
+                              const std::vector<ModelVerdicts>& by_model);
 
 }  // namespace runout::report

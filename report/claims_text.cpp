@@ -19,6 +19,12 @@ int check_exit_code(const std::vector<ClaimResult>& results) {
   return any_fail ? 3 : 0;
 }
 
+int check_exit_code(const std::vector<ModelVerdicts>& by_model) {
+  for (const auto& m : by_model)
+    if (check_exit_code(m.results) != 0) return 3;
+  return 0;
+}
+
 const char* verdicts_explained() {
   return "How to read the verdicts (claims.json version 3): every claim is one one-sided test at level alpha "
          "= 0.05. "
@@ -189,6 +195,130 @@ json claims_to_json(const ClaimSet& claims, const StudyData& study, const std::v
             {"evaluated", evaluated(results)},
             {"supported_holm", holm_supported(results, claims.rules.alpha)}}},
           {"exit_code", check_exit_code(results)}};
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Several models side by side (issue 16): each column is the one-model check of that model's runs alone.
+
+namespace {
+
+std::string model_list(const std::vector<ModelVerdicts>& by_model) {
+  std::string s;
+  for (const auto& m : by_model) s += (s.empty() ? "" : ", ") + m.model;
+  return s;
+}
+
+/// One model's summary line, as the one-model check ends.
+std::string summary_line(const ClaimSet& claims, const std::vector<ClaimResult>& results) {
+  const auto n = tally(results);
+  std::ostringstream out;
+  if (!judged_as_v3(claims))
+    out << n[0] << " PASS, " << n[1] << " FAIL, " << n[2] << " N/A of " << results.size() << " claims";
+  else
+    out << n[3] << " SUPPORTED, " << n[4] << " CONTRADICTED, " << n[5] << " INCONCLUSIVE, " << n[2]
+        << " N/A of " << results.size() << " claims; " << holm_supported(results, claims.rules.alpha)
+        << " of the SUPPORTED also hold family-wise (p Holm < " << plain(claims.rules.alpha) << ", over its "
+        << evaluated(results) << " evaluated)";
+  return out.str();
+}
+
+}  // namespace
+
+std::string render_claims_text(const ClaimSet& claims, const StudyData& study,
+                               const std::vector<ModelVerdicts>& by_model) {
+  if (by_model.size() == 1) return render_claims_text(claims, study, by_model.front().results);
+  std::ostringstream out;
+  const bool v3 = judged_as_v3(claims);
+  const double a = claims.rules.alpha;
+  out << "Claims of the paper (report/claims.json version " << claims.version << ") on study \"" << study.name
+      << "\", by model: " << model_list(by_model)
+      << " (one column each: the check of that model's runs alone; runs of two models are never pooled, and "
+         "a submerged run is paired with the dry run of its own model)";
+  if (v3)
+    out << ": one-sided level alpha = " << plain(a) << " for every claim; interval = the "
+        << plain(100.0 * (1.0 - 2.0 * a))
+        << " % two-sided interval; p Holm within each model's column; MDE at "
+        << plain(100.0 * claims.rules.power) << " % power; min_seeds " << claims.rules.min_seeds;
+  out << "\n";
+  // Columns: claim, then per model its verdict and (version 3) effect [interval].
+  const auto cell = [&](const std::string& verdict, const std::string& effect) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "  %-12s  %-32s", verdict.c_str(), effect.c_str());
+    return std::string(buf);
+  };
+  char line[256];
+  std::snprintf(line, sizeof line, "  %-40s", "claim");
+  std::string head1 = line, head2;
+  std::snprintf(line, sizeof line, "  %-40s", "");
+  head2 = line;
+  for (const auto& m : by_model) {
+    std::snprintf(line, sizeof line, "  %-46s", m.model.c_str());
+    head1 += line;
+    head2 += cell("verdict", v3 ? "effect [interval]" : "");
+  }
+  const auto trim = [](std::string s) { return s.erase(s.find_last_not_of(' ') + 1); };
+  out << trim(head1) << "\n" << trim(head2) << "\n";
+  const std::size_t n_claims = by_model.front().results.size();
+  for (std::size_t i = 0; i < n_claims; ++i) {
+    const ClaimResult& first = by_model.front().results[i];
+    std::snprintf(line, sizeof line, "  %-40s", first.id.c_str());
+    std::string row = line;
+    for (const auto& m : by_model)
+      row += cell(verdict_name(m.results[i].verdict), claim_effect_cell(m.results[i]));
+    out << trim(row) << "\n"
+        << "                [" << rule_name(first.rule) << " of " << first.metric << "; " << first.section
+        << "]\n";
+    for (const auto& m : by_model) {
+      const ClaimResult& r = m.results[i];
+      out << "                " << m.model << ": ";
+      if (v3 && !std::isnan(r.p_value))
+        out << "p " << claim_p_cell(r.p_value) << ", p Holm " << claim_p_cell(r.p_holm) << ", MDE "
+            << claim_mde_cell(r)
+            << (r.effect_name.empty() ? "" : "; effect: " + r.effect_name + "; " + r.method) << "; ";
+      out << r.reason << "\n";
+    }
+  }
+  for (const auto& m : by_model)
+    out << "check " << m.model << ": " << summary_line(claims, m.results) << "\n";
+  if (v3) out << verdicts_explained() << "\n";
+  out << "Exit 3 when any model's column has a " << (v3 ? "CONTRADICTED" : "FAIL")
+      << " claim (`--model NAME` checks one model).\n";
+  return out.str();
+}
+
+json claims_to_json(const ClaimSet& claims, const StudyData& study,
+                    const std::vector<ModelVerdicts>& by_model) {
+  if (by_model.size() == 1) return claims_to_json(claims, study, by_model.front().results);
+  json models = json::array(), per_model = json::array(), side_by_side = json::array();
+  json rules;
+  for (const auto& m : by_model) {
+    json one = claims_to_json(claims, study, m.results);
+    rules = one.at("rules");
+    models.push_back(m.model);
+    per_model.push_back({{"model", m.model},
+                         {"claims", one.at("claims")},
+                         {"summary", one.at("summary")},
+                         {"exit_code", one.at("exit_code")}});
+  }
+  const std::size_t n_claims = by_model.front().results.size();
+  for (std::size_t i = 0; i < n_claims; ++i) {
+    const json& first = per_model.front().at("claims").at(i);
+    json item = {{"id", first.at("id")},     {"section", first.at("section")}, {"quote", first.at("quote")},
+                 {"rule", first.at("rule")}, {"metric", first.at("metric")},   {"verdicts", json::object()}};
+    for (const auto& m : per_model) {
+      json v = m.at("claims").at(i);
+      for (const char* key : {"id", "section", "quote", "rule", "metric"}) v.erase(key);
+      item["verdicts"][m.at("model").get<std::string>()] = v;
+    }
+    side_by_side.push_back(item);
+  }
+  return {{"study", study.name},
+          {"claims_version", claims.version},
+          {"rules", rules},
+          {"models", models},
+          {"claims", side_by_side},
+          {"per_model", per_model},
+          {"exit_code", check_exit_code(by_model)}};
 }
 
 }  // namespace runout::report

@@ -35,7 +35,7 @@ Dry runs (fluid "none") are dashed / open markers, submerged ones (fluid "water"
 per volume. Reads the database only (read-only connection), writes each PNG atomically (temp + rename).
 Needs Debian's python3-matplotlib. Exit codes: 0 ok, 1 failed, 2 bad input (missing database, unknown study).
 
-Usage: figures.py --db DB --study NAME --out DIR
+Usage: figures.py --db DB --study NAME --out DIR [--model NAME]
 """
 import argparse
 import math
@@ -83,7 +83,7 @@ def connect_readonly(path):
     return con
 
 
-def load(con, study):
+def load(con, study, model=None):
     if con.execute("SELECT 1 FROM studies WHERE name = ?", (study,)).fetchone() is None:
         names = [r[0] for r in con.execute("SELECT name FROM studies ORDER BY name")]
         raise BadInput(f"--study {study}: no such study (the database holds: {', '.join(names) or 'none'})")
@@ -114,6 +114,16 @@ def load(con, study):
     ):
         runs[run_id]["metrics"][name] = value
     withhold_unsettled(con, study, runs)
+    if model is not None:
+        # As report/study_data.cpp: a resolved case leaves the default model, "physical", out.
+        models = dict(con.execute(
+            "SELECT r.id, COALESCE(json_extract(r.case_json, '$.model'), 'physical') FROM runs r "
+            "JOIN study_runs sr ON sr.run_id = r.id WHERE sr.study = ?", (study,)))
+        if model not in set(models.values()):
+            held = ", ".join(sorted(set(models.values()))) or "no runs"
+            raise BadInput(f"--model {model}: no run of study {study} has this model (it holds: {held})")
+        runs = {r: v for r, v in runs.items() if models.get(r) == model}
+        done = [r for r in done if r in runs]
     return runs, len(done)
 
 
@@ -860,10 +870,11 @@ def main(argv):
     parser.add_argument("--db", required=True, help="results database (SQLite)")
     parser.add_argument("--study", required=True, help="study name")
     parser.add_argument("--out", required=True, help="directory for the PNG files (created if absent)")
+    parser.add_argument("--model", help="only the runs of this model (physical, paper_code; default: every run)")
     args = parser.parse_args(argv)
     try:
         con = connect_readonly(args.db)
-        runs, _ = load(con, args.study)
+        runs, _ = load(con, args.study, args.model)
         out_dir = pathlib.Path(args.out)
         if out_dir.exists() and not out_dir.is_dir():
             raise BadInput(f"--out {args.out}: exists and is not a directory")
@@ -874,27 +885,29 @@ def main(argv):
     except sqlite3.Error as e:
         print(f"figures.py: error: --db {args.db}: {e}", file=sys.stderr)
         return 2
+    # The titles name the model when the figures are of one model's runs.
+    title_study = args.study if args.model is None else f"{args.study}, model {args.model}"
     colours = volume_colours(runs)
     written = []
     evolution_figure(runs, colours, "runout_norm", r"normalised run-out $(L - L_i)/L_i$",
-                     "run-out evolution (cf. the paper's Fig. 3a)", args.study, "fig3a_runout_evolution.png",
+                     "run-out evolution (cf. the paper's Fig. 3a)", title_study, "fig3a_runout_evolution.png",
                      str(out_dir), written)
     evolution_figure(runs, colours, "ke_norm", r"kinetic energy $E_k/E_0$",
-                     "kinetic energy (cf. the paper's Fig. 4a)", args.study, "fig4a_ke_evolution.png",
+                     "kinetic energy (cf. the paper's Fig. 4a)", title_study, "fig4a_ke_evolution.png",
                      str(out_dir), written)
     final_figure(runs, "runout_norm", r"final normalised run-out $(L_f - L_i)/L_i$",
-                 "final run-out (cf. the paper's Fig. 3b)", args.study, "fig3b_runout_final.png", str(out_dir), written)
+                 "final run-out (cf. the paper's Fig. 3b)", title_study, "fig3b_runout_final.png", str(out_dir), written)
     final_figure(runs, "ke_total_norm", r"total normalised KE $\int E_k/E_0 \, d(t/\tau_c)$",
-                 "total kinetic energy (cf. the paper's Fig. 4b)", args.study, "fig4b_ke_total.png", str(out_dir),
+                 "total kinetic energy (cf. the paper's Fig. 4b)", title_study, "fig4b_ke_total.png", str(out_dir),
                  written)
-    aoa_figure(runs, args.study, str(out_dir), written)
-    pore_pressure_figure(runs, args.study, str(out_dir), written)
-    froude_figure(runs, colours, args.study, str(out_dir), written)
-    profiles_figure(con, runs, args.study, str(out_dir), written)
-    snapshots_figure(con, runs, args.study, str(out_dir), written)
+    aoa_figure(runs, title_study, str(out_dir), written)
+    pore_pressure_figure(runs, title_study, str(out_dir), written)
+    froude_figure(runs, colours, title_study, str(out_dir), written)
+    profiles_figure(con, runs, title_study, str(out_dir), written)
+    snapshots_figure(con, runs, title_study, str(out_dir), written)
     panels, panel_notes = front_panels(con, runs)
-    front_vorticity_figure(panels, runs, args.study, panel_notes, str(out_dir), written)
-    front_streamlines_figure(panels, runs, args.study, panel_notes, str(out_dir), written)
+    front_vorticity_figure(panels, runs, title_study, panel_notes, str(out_dir), written)
+    front_streamlines_figure(panels, runs, title_study, panel_notes, str(out_dir), written)
     for path in written:
         print(f"figures.py: wrote {path}")
     return 0

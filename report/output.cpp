@@ -80,7 +80,8 @@ std::string find_python_with_matplotlib(std::string& why) {
 }
 
 FigureOutcome make_figures(const std::filesystem::path& script, const std::filesystem::path& database,
-                           const std::string& study, const std::filesystem::path& out_dir) {
+                           const std::string& study, const std::filesystem::path& out_dir,
+                           const std::string& model) {
   FigureOutcome outcome;
   if (!std::filesystem::is_regular_file(script)) {
     outcome.state = FigureOutcome::State::unavailable;
@@ -95,9 +96,13 @@ FigureOutcome make_figures(const std::filesystem::path& script, const std::files
                       "); install Debian's python3-matplotlib (scripts/install-deps.sh) or set RUNOUT_PYTHON";
     return outcome;
   }
-  const int rc = run_child(
-      {python, script.string(), "--db", database.string(), "--study", study, "--out", out_dir.string()},
-      false);
+  std::vector<std::string> args = {python,    script.string(), "--db",  database.string(),
+                                   "--study", study,           "--out", out_dir.string()};
+  if (!model.empty()) {
+    args.emplace_back("--model");
+    args.push_back(model);
+  }
+  const int rc = run_child(args, false);
   if (rc == 0) {
     outcome.state = FigureOutcome::State::written;
     outcome.message = "figures written by " + python + " " + script.string();

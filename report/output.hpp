@@ -21,8 +21,10 @@ struct FigureOutcome {
 /// installs) that imports matplotlib and sqlite3; "" when none does. `why` lists what was tried.
 std::string find_python_with_matplotlib(std::string& why);
 
-/// Runs `python script --db DB --study NAME --out DIR` (no shell) and waits for it.
+/// Runs `python script --db DB --study NAME --out DIR [--model MODEL]` (no shell) and waits for it; a
+/// non-empty `model` draws only that model's runs.
 FigureOutcome make_figures(const std::filesystem::path& script, const std::filesystem::path& database,
-                           const std::string& study, const std::filesystem::path& out_dir);
+                           const std::string& study, const std::filesystem::path& out_dir,
+                           const std::string& model = "");
 
 }  // namespace runout::report

@@ -15,6 +15,27 @@ std::optional<double> RunRecord::metric(const std::string& name) const {
   return it->second;
 }
 
+std::vector<std::string> StudyData::models() const {
+  std::set<std::string> names;
+  for (const auto& r : runs) names.insert(r.model);
+  std::vector<std::string> out;
+  for (const char* known : {kPhysicalModel, kPaperCodeModel})
+    if (names.erase(known) > 0) out.emplace_back(known);
+  out.insert(out.end(), names.begin(), names.end());
+  return out;
+}
+
+StudyData StudyData::of_model(const std::string& model) const {
+  StudyData out;
+  out.name = name;
+  out.description = description;
+  out.current_commit = current_commit;
+  out.current_simulation_code = current_simulation_code;
+  for (const auto& r : runs)
+    if (r.model == model) out.runs.push_back(r);
+  return out;
+}
+
 std::vector<double> StudyData::volumes() const {
   std::set<double> v;
   for (const auto& r : runs)
@@ -135,7 +156,8 @@ StudyData load_study(const db::Connection& connection, const std::string& study,
   {
     auto q = connection.prepare(
         "SELECT l.run_id, l.status, l.code_commit, l.volume_cm3, l.fluid, l.seed, l.aspect_ratio, "
-        "l.grain_scale, r.claimed_by, r.lease_expires, r.provenance_json "
+        "l.grain_scale, r.claimed_by, r.lease_expires, r.provenance_json, "
+        "json_extract(r.case_json, '$.model') "
         "FROM study_run_labels l JOIN runs r ON r.id = l.run_id WHERE l.study = ?1 ORDER BY l.position");
     q.bind(1, study);
     const double now = db::unix_now();
@@ -156,6 +178,7 @@ StudyData load_study(const db::Connection& connection, const std::string& study,
       r.seed = q.optional_int64(5);
       r.aspect_ratio = q.optional_double(6);
       r.grain_scale = q.optional_double(7);
+      r.model = q.optional_text(11).value_or(kPhysicalModel);
       row.code_commit = r.code_commit;
       row.provenance_json = q.optional_text(10);
       r.stale = r.done() && db::is_stale(row, current_commit, current_simulation_code);

@@ -17,6 +17,11 @@ namespace runout::report {
 inline constexpr const char* kDryFluid = "none";
 inline constexpr const char* kSubmergedFluid = "water";
 
+/// The case's `model` (docs/CASE.md "Model presets"). A resolved case leaves "physical", the default, out
+/// (case_json has no `model`): such a run is physical.
+inline constexpr const char* kPhysicalModel = "physical";
+inline constexpr const char* kPaperCodeModel = "paper_code";
+
 /// Metrics the report computes from a run's series (report/claims.json "derived_metrics").
 inline constexpr const char* kRunoutRateInitiation = "runout_rate_0_3tau_c";
 inline constexpr const char* kKeMeanInitiation = "ke_norm_mean_0_3tau_c";
@@ -52,6 +57,7 @@ struct RunRecord {
   std::optional<long long> seed;
   std::optional<double> aspect_ratio;
   std::optional<double> grain_scale;
+  std::string model = kPhysicalModel;     // the resolved case's `model`
   std::map<std::string, double> metrics;  // numeric metrics of a done run (stored and derived)
   bool stale = false;                     // done by another code commit than the current one
   /// Metrics the run recorded but the report leaves out, with why (kNotSettled, kNotReached): not in
@@ -69,6 +75,12 @@ struct StudyData {
   std::string current_commit;           // this build's commit ("" = unknown)
   std::string current_simulation_code;  // this build's simulation-code fingerprint (db::is_stale)
   std::vector<RunRecord> runs;
+
+  /// Distinct models of the study's runs: physical first, then paper_code, then any other by name.
+  std::vector<std::string> models() const;
+  /// The study restricted to the runs of `model`: every aggregation below (values, runs_of, the dry twin a
+  /// submerged run is paired with by seed) then takes runs of that one model, never a pool of two.
+  StudyData of_model(const std::string& model) const;
 
   /// Distinct volumes of the study's runs (any status), ascending.
   std::vector<double> volumes() const;

@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 namespace runout::report {
 
@@ -92,6 +93,10 @@ PaperValues paper_values(const std::string& metric, double v) {
 }
 
 ReportTables build_tables(const StudyData& study) {
+  if (const auto models = study.models(); models.size() > 1)
+    throw std::invalid_argument("study \"" + study.name + "\" holds runs of " +
+                                std::to_string(models.size()) +
+                                " models: tabulate each apart (StudyData::of_model), never pooled");
   ReportTables t;
   t.study = study.name;
   t.description = study.description;
@@ -249,17 +254,25 @@ std::string summary_cell(const Summary& s, std::size_t withheld, const std::stri
 
 }  // namespace
 
-std::string render_markdown(const ReportTables& t, const std::vector<ClaimResult>& claims) {
-  std::ostringstream out;
+namespace {
+
+void markdown_title(std::ostringstream& out, const ReportTables& t) {
   out << "# Study `" << t.study << "`\n\n";
   if (!t.description.empty()) out << t.description << "\n\n";
   out << "Code commit of this build: `" << (t.current_commit.empty() ? "unknown" : t.current_commit)
       << "`.\n\n";
-  out << "## Runs\n\n| V (cm³) | dry | submerged |\n|---:|---|---|\n";
+}
+
+/// The runs, the tables, the notes and the claims, under headings that start with `h` ("##" for a study of
+/// one model, "###" inside a model's section).
+void markdown_body(std::ostringstream& out, const ReportTables& t, const std::vector<ClaimResult>& claims,
+                   const std::string& h) {
+  out << h << " Runs\n\n| V (cm³) | dry | submerged |\n|---:|---|---|\n";
   for (const auto& r : t.runs)
     out << "| " << format_volume(r.volume_cm3) << " | " << r.dry << " | " << r.submerged << " |\n";
   for (const auto& s : t.sections) {
-    out << "\n## " << s.title << "\n\n"
+    out << "\n"
+        << h << " " << s.title << "\n\n"
         << "| V (cm³) | quantity | dry | submerged | submerged/dry | paper: dry | paper: submerged | "
            "paper: submerged/dry |\n"
         << "|---:|---|---|---|---|---|---|---|\n";
@@ -275,10 +288,11 @@ std::string render_markdown(const ReportTables& t, const std::vector<ClaimResult
     }
     out << "\nSource of the paper's values: " << s.paper_source << ".\n";
   }
-  out << "\n## Notes\n\n";
+  out << "\n" << h << " Notes\n\n";
   for (const auto& n : t.notes) out << "- " << n << "\n";
   if (!claims.empty() && claims.front().claims_version >= 3) {
-    out << "\n## Claims (report/claims.json version " << claims.front().claims_version
+    out << "\n"
+        << h << " Claims (report/claims.json version " << claims.front().claims_version
         << "; `runout check` exits 3 on a CONTRADICTED)\n\n"
         << verdicts_explained() << "\n\n"
         << "| claim | verdict | effect [90 % interval] | p raw | p Holm | MDE | decided by |\n"
@@ -288,11 +302,20 @@ std::string render_markdown(const ReportTables& t, const std::vector<ClaimResult
           << " | " << claim_p_cell(c.p_value) << " | " << claim_p_cell(c.p_holm) << " | "
           << md_cell(claim_mde_cell(c)) << " | " << md_cell(c.reason) << " |\n";
   } else if (!claims.empty()) {
-    out << "\n## Claims (report/claims.json; `runout check` exits 3 on a FAIL)\n\n"
+    out << "\n"
+        << h << " Claims (report/claims.json; `runout check` exits 3 on a FAIL)\n\n"
         << "| claim | verdict | decided by |\n|---|---|---|\n";
     for (const auto& c : claims)
       out << "| `" << c.id << "` | **" << verdict_name(c.verdict) << "** | " << md_cell(c.reason) << " |\n";
   }
+}
+
+}  // namespace
+
+std::string render_markdown(const ReportTables& t, const std::vector<ClaimResult>& claims) {
+  std::ostringstream out;
+  markdown_title(out, t);
+  markdown_body(out, t, claims, "##");
   return out.str();
 }
 
@@ -316,37 +339,46 @@ std::string section_key(std::size_t i) {
   return i == 0 ? "runout_energy" : i == 1 ? "angle_of_attack" : "section" + std::to_string(i);
 }
 
+const char* const kCsvColumns =
+    "table,volume_cm3,metric,dry_n,dry_mean,dry_sd,dry_se,dry_stale_runs,submerged_n,"
+    "submerged_mean,submerged_sd,submerged_se,submerged_stale_runs,ratio,ratio_se,paper_dry,"
+    "paper_submerged,paper_ratio\n";
+
+/// The rows of one model's tables; `model` (a study of several models) becomes the second column.
+void csv_rows(std::ostringstream& out, const ReportTables& t, const std::string* model) {
+  for (std::size_t i = 0; i < t.sections.size(); ++i)
+    for (const auto& r : t.sections[i].rows) {
+      std::vector<std::string> fields = {t.study,
+                                         section_key(i),
+                                         csv_number(r.volume_cm3),
+                                         r.metric,
+                                         std::to_string(r.dry.n),
+                                         csv_number(r.dry.mean),
+                                         csv_number(r.dry.sd),
+                                         csv_number(r.dry.se),
+                                         std::to_string(r.dry_stale),
+                                         std::to_string(r.submerged.n),
+                                         csv_number(r.submerged.mean),
+                                         csv_number(r.submerged.sd),
+                                         csv_number(r.submerged.se),
+                                         std::to_string(r.submerged_stale),
+                                         csv_number(r.ratio.value),
+                                         csv_number(r.ratio.se),
+                                         r.paper.dry,
+                                         r.paper.submerged,
+                                         r.paper.ratio};
+      if (model) fields.insert(fields.begin() + 1, *model);
+      for (std::size_t k = 0; k < fields.size(); ++k) out << (k ? "," : "") << csv_field(fields[k]);
+      out << "\n";
+    }
+}
+
 }  // namespace
 
 std::string render_csv(const ReportTables& t) {
   std::ostringstream out;
-  out << "study,table,volume_cm3,metric,dry_n,dry_mean,dry_sd,dry_se,dry_stale_runs,submerged_n,"
-         "submerged_mean,submerged_sd,submerged_se,submerged_stale_runs,ratio,ratio_se,paper_dry,"
-         "paper_submerged,paper_ratio\n";
-  for (std::size_t i = 0; i < t.sections.size(); ++i)
-    for (const auto& r : t.sections[i].rows) {
-      const std::vector<std::string> fields = {t.study,
-                                               section_key(i),
-                                               csv_number(r.volume_cm3),
-                                               r.metric,
-                                               std::to_string(r.dry.n),
-                                               csv_number(r.dry.mean),
-                                               csv_number(r.dry.sd),
-                                               csv_number(r.dry.se),
-                                               std::to_string(r.dry_stale),
-                                               std::to_string(r.submerged.n),
-                                               csv_number(r.submerged.mean),
-                                               csv_number(r.submerged.sd),
-                                               csv_number(r.submerged.se),
-                                               std::to_string(r.submerged_stale),
-                                               csv_number(r.ratio.value),
-                                               csv_number(r.ratio.se),
-                                               r.paper.dry,
-                                               r.paper.submerged,
-                                               r.paper.ratio};
-      for (std::size_t k = 0; k < fields.size(); ++k) out << (k ? "," : "") << csv_field(fields[k]);
-      out << "\n";
-    }
+  out << "study," << kCsvColumns;
+  csv_rows(out, t, nullptr);
   return out.str();
 }
 
@@ -410,18 +442,19 @@ std::string label_tex(const std::string& metric) {
 
 std::string tex_dagger(std::size_t stale) { return stale > 0 ? "$^\\dagger$" : ""; }
 
-}  // namespace
-
-std::string render_tex(const ReportTables& t, const std::vector<ClaimResult>& claims) {
-  const std::string pm = "$\\pm$";
-  std::ostringstream out;
+void tex_title(std::ostringstream& out, const ReportTables& t) {
   out << "% runout report of study " << t.study << " (generated; base LaTeX, no packages)\n"
       << "\\documentclass[10pt]{article}\n\\begin{document}\n\\scriptsize\n"
       << "\\section*{Study \\texttt{" << tex_escape(t.study) << "}}\n"
       << tex_escape(t.description) << "\n\n"
       << "Code commit of this build: \\texttt{"
-      << tex_escape(t.current_commit.empty() ? "unknown" : t.current_commit) << "}.\n\n"
-      << "\\begin{tabular}{rll}\n\\hline\n$V$ (cm$^3$) & dry & submerged \\\\\n\\hline\n";
+      << tex_escape(t.current_commit.empty() ? "unknown" : t.current_commit) << "}.\n\n";
+}
+
+/// The runs, the tables, the notes and the claims (without the document's frame).
+void tex_body(std::ostringstream& out, const ReportTables& t, const std::vector<ClaimResult>& claims) {
+  const std::string pm = "$\\pm$";
+  out << "\\begin{tabular}{rll}\n\\hline\n$V$ (cm$^3$) & dry & submerged \\\\\n\\hline\n";
   for (const auto& r : t.runs)
     out << format_volume(r.volume_cm3) << " & " << tex_escape(r.dry) << " & " << tex_escape(r.submerged)
         << " \\\\\n";
@@ -464,6 +497,68 @@ std::string render_tex(const ReportTables& t, const std::vector<ClaimResult>& cl
     }
     out << "\\hline\n\\end{tabular}\n";
     if (claims.front().claims_version >= 3) out << "\n" << tex_escape(verdicts_explained()) << "\n";
+  }
+}
+
+}  // namespace
+
+std::string render_tex(const ReportTables& t, const std::vector<ClaimResult>& claims) {
+  std::ostringstream out;
+  tex_title(out, t);
+  tex_body(out, t, claims);
+  out << "\\end{document}\n";
+  return out.str();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Several models (issue 16): a section per model in md and tex, a model column in the CSV. One model reads
+// exactly as the one-model renderers write it.
+
+namespace {
+
+const char* const kModelsNote =
+    "runs of different models are never pooled: each model's tables and claims take its own runs only, and "
+    "a submerged run's dry twin is the dry run of its own model (the same contact law)";
+
+std::string model_names(const std::vector<ModelReport>& models) {
+  std::string s;
+  for (const auto& m : models) s += (s.empty() ? "" : ", ") + m.model;
+  return s;
+}
+
+}  // namespace
+
+std::string render_markdown(const std::vector<ModelReport>& models) {
+  if (models.size() == 1) return render_markdown(models.front().tables, models.front().claims);
+  std::ostringstream out;
+  if (models.empty()) return "";
+  markdown_title(out, models.front().tables);
+  out << "Models: " << model_names(models) << ", a section each (docs/CASE.md \"Model presets\"); "
+      << kModelsNote << ".\n";
+  for (const auto& m : models) {
+    out << "\n## Model `" << m.model << "`\n\n";
+    markdown_body(out, m.tables, m.claims, "###");
+  }
+  return out.str();
+}
+
+std::string render_csv(const std::vector<ModelReport>& models) {
+  if (models.size() == 1) return render_csv(models.front().tables);
+  std::ostringstream out;
+  out << "study,model," << kCsvColumns;
+  for (const auto& m : models) csv_rows(out, m.tables, &m.model);
+  return out.str();
+}
+
+std::string render_tex(const std::vector<ModelReport>& models) {
+  if (models.size() == 1) return render_tex(models.front().tables, models.front().claims);
+  std::ostringstream out;
+  if (models.empty()) return "";
+  tex_title(out, models.front().tables);
+  out << tex_escape("Models: " + model_names(models) + ", a section each; " + kModelsNote + ".") << "\n";
+  for (const auto& m : models) {
+    out << "\n\\section*{Model \\texttt{" << tex_escape(m.model) << "}}\n";
+    tex_body(out, m.tables, m.claims);
   }
   out << "\\end{document}\n";
   return out.str();

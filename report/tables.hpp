@@ -55,12 +55,26 @@ std::vector<std::string> table_metrics_angle_of_attack();
 /// The paper's values of `metric` at `volume_cm3` (empty strings where the paper gives none).
 PaperValues paper_values(const std::string& metric, double volume_cm3);
 
+/// The tables of a study of one model; std::invalid_argument for a study whose runs have several models
+/// (build each model's: StudyData::of_model).
 ReportTables build_tables(const StudyData& study);
+
+/// One model's tables and verdicts, for a study that varies `model`.
+struct ModelReport {
+  std::string model;
+  ReportTables tables;
+  std::vector<ClaimResult> claims;
+};
 
 /// Renderers. `claims` (may be empty) are appended as a verdict table to md and tex; csv holds the
 /// quantities only, one row per (volume, quantity), full precision, empty cells where nothing was measured.
 std::string render_markdown(const ReportTables& tables, const std::vector<ClaimResult>& claims);
 std::string render_csv(const ReportTables& tables);
 std::string render_tex(const ReportTables& tables, const std::vector<ClaimResult>& claims);
+/// Several models: a section per model (md, tex: "Model `physical`", then paper_code), a `model` column
+/// after `study` in the CSV. One model: exactly the renderers above.
+std::string render_markdown(const std::vector<ModelReport>& models);
+std::string render_csv(const std::vector<ModelReport>& models);
+std::string render_tex(const std::vector<ModelReport>& models);
 
 }  // namespace runout::report

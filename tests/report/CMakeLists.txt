@@ -16,3 +16,11 @@ gtest_discover_tests(test_report_cli PROPERTIES LABELS quick DISCOVERY_TIMEOUT 6
 add_executable(test_report_operating_characteristics test_operating_characteristics.cpp)
 target_link_libraries(test_report_operating_characteristics PRIVATE runout_report GTest::gtest GTest::gtest_main)
 gtest_discover_tests(test_report_operating_characteristics PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
+
+# A study that varies `model`: side-by-side verdicts, per-model tables, --model, and one-model output as before.
+add_executable(test_report_models test_report_models.cpp)
+target_link_libraries(test_report_models PRIVATE runout_report GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_report_models PRIVATE RUNOUT_EXE="$<TARGET_FILE:runout>"
+                                                      RUNOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_report_models runout)
+gtest_discover_tests(test_report_models PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)

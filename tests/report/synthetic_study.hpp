@@ -34,7 +34,9 @@ struct SyntheticRun {
   std::map<double, std::vector<std::array<double, 4>>> grain_snapshots;
   std::map<double, std::vector<std::array<double, 5>>> fluid_snapshots;
   std::string labels_json = "{}";  // study_runs.labels_json: the varied paths and this run's values
-  std::string id;                  // run id; empty: derived from volume, fluid and seed
+  std::string id;                  // run id; empty: derived from volume, fluid, seed (and model)
+  /// The case's `model` ("paper_code"); empty: none in case_json, as a resolved "physical" case has none.
+  std::string model;
 };
 
 class SyntheticDatabase {
@@ -55,13 +57,13 @@ class SyntheticDatabase {
     s.run();
     int position = 0;
     for (const auto& r : runs) {
-      const std::string id = !r.id.empty() ? r.id
-                                           : name + "-" + r.fluid + "-" +
-                                                 std::to_string(static_cast<long long>(r.volume_cm3)) + "-s" +
-                                                 std::to_string(r.seed);
+      const std::string id =
+          !r.id.empty() ? r.id
+                        : name + "-" + r.fluid + "-" + std::to_string(static_cast<long long>(r.volume_cm3)) +
+                              "-s" + std::to_string(r.seed) + (r.model.empty() ? "" : "-" + r.model);
       const std::string case_json =
-          "{\"aspect_ratio\":0.2,\"fluid\":\"" + r.fluid +
-          "\",\"grains\":{\"scale\":1},\"seed\":" + std::to_string(r.seed) +
+          "{\"aspect_ratio\":0.2,\"fluid\":\"" + r.fluid + "\",\"grains\":{\"scale\":1}," +
+          (r.model.empty() ? "" : "\"model\":\"" + r.model + "\",") + "\"seed\":" + std::to_string(r.seed) +
           ",\"volume_cm3\":" + std::to_string(static_cast<long long>(r.volume_cm3)) + "}";
       auto ins = connection_.prepare(
           "INSERT INTO runs (id, case_json, status, code_commit) VALUES (?1, ?2, ?3, ?4)");
