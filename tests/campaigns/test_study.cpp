@@ -62,6 +62,48 @@ TEST(Study, QuickStudyKeepsEightGrainDiametersInTheSmallestColumn) {
   EXPECT_LT(min_height_in_diameters, 8.5);  // and no finer than that (the quick study must stay quick)
 }
 
+// The quick design under both models (issue 16): its physical runs are the quick study's own (same ids), its
+// paper_code runs carry the preset (dry: their contact law; submerged: also no buoyancy, ibb at 0.85 R) but
+// keep the base's LES, which the preset does not override; without it, every paper_code submerged case is
+// refused (the target lattice velocity's tau is below MRT's limit).
+TEST(Study, QuickModelsIsTheQuickStudyUnderBothModels) {
+  const Study quick = load_study(source("campaigns/quick.json"), default_schema_path());
+  const Study both = load_study(source("campaigns/quick_models.json"), default_schema_path());
+  ASSERT_EQ(both.runs.size(), 72u);
+  std::set<std::string> quick_ids;
+  for (const auto& r : quick.runs) quick_ids.insert(r.id);
+  std::size_t physical = 0, paper_wet = 0;
+  for (const auto& r : both.runs) {
+    const bool paper = r.labels.at("model") == "paper_code";
+    if (!paper) {
+      EXPECT_EQ(quick_ids.count(r.id), 1u) << r.labels.dump();
+      ++physical;
+      continue;
+    }
+    EXPECT_EQ(r.resolved_case.at("model"), "paper_code");
+    EXPECT_EQ(r.resolved_case.at("contact").at("model"), "paper_code");
+    if (r.resolved_case.at("fluid") != "water") continue;
+    ++paper_wet;
+    const auto& w = r.resolved_case.at("water");
+    EXPECT_EQ(w.at("les"), "smagorinsky") << r.labels.dump();
+    EXPECT_EQ(w.at("coupling"), "ibb");
+    EXPECT_EQ(w.at("buoyancy"), false);
+    EXPECT_EQ(w.at("hydrodynamic_radius_factor"), 0.85);
+  }
+  EXPECT_EQ(physical, 36u);
+  EXPECT_EQ(paper_wet, 18u);
+
+  std::ifstream in(source("campaigns/quick_models.json"));
+  ojson without_les = ojson::parse(in);
+  without_les["base"]["water"].erase("les");
+  try {
+    (void)parse_study(without_les, default_schema_path());
+    ADD_FAILURE() << "paper_code at quick scale without LES was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("stability limits of mrt"), std::string::npos) << e.what();
+  }
+}
+
 // The schema's name pattern and the database's rule for imported studies are one rule (issue 19 row 15).
 TEST(Study, TheSchemaNamePatternIsTheDatabaseRule) {
   std::ifstream in(default_schema_path());
