@@ -137,11 +137,11 @@ struct ReportOptions {
 int run_report(const ReportOptions& o) {
   const report::StudyData study = load(o.source);
   const report::ClaimSet claims = claims_of(o.source);
+  const bool one_model = models_of(study).size() == 1;
   std::vector<report::ModelReport> models;
-  for (auto& v : verdicts_by_model(claims, study)) {
-    const report::StudyData one = models_of(study).size() == 1 ? study : study.of_model(v.model);
-    models.push_back({v.model, report::build_tables(one), std::move(v.results)});
-  }
+  for (auto& v : verdicts_by_model(claims, study))
+    models.push_back(
+        {v.model, report::build_tables(one_model ? study : study.of_model(v.model)), std::move(v.results)});
   const auto render = [&](const std::string& format) {
     if (format == "csv") return report::render_csv(models);
     if (format == "tex") return report::render_tex(models);
@@ -231,7 +231,10 @@ std::vector<Command> add_report_commands(CLI::App& app) {
   auto* report = app.add_subcommand(
       "report",
       "The paper's tables of a study (per volume, dry and submerged side by side, with the paper's values): "
-      "printed in --format, or with --out DIR written as report.md, report.csv, report.tex and PNG figures");
+      "printed in --format, or with --out DIR written as report.md, report.csv, report.tex and PNG figures. "
+      "A "
+      "study that varies `model`: a section per model (a model column in the CSV, figures in "
+      "DIR/model-NAME/)");
   add_source_options(*report, report_options->source);
   report->add_option("--format", report_options->format, "md | csv | tex (stdout)")
       ->check(CLI::IsMember({"md", "csv", "tex"}))
