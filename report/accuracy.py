@@ -60,7 +60,7 @@ def load(con, study):
     if con.execute("SELECT 1 FROM studies WHERE name = ?", (study,)).fetchone() is None:
         names = [r[0] for r in con.execute("SELECT name FROM studies ORDER BY name")]
         raise BadInput(f"--study {study}: no such study (the database holds: {', '.join(names) or 'none'})")
-    points = {}  # key -> {"order": first position, "runs": [{status, seed, metrics}]}
+    points = {}  # key -> {"order": first position, "runs": [{id, status, seed, metrics}]}
     rows = con.execute(
         "SELECT sr.position, sr.labels_json, r.id, r.status FROM study_runs sr JOIN runs r ON r.id = sr.run_id "
         "WHERE sr.study = ? ORDER BY sr.position",
@@ -76,7 +76,7 @@ def load(con, study):
                 "SELECT name, value FROM metrics WHERE run_id = ? AND value IS NOT NULL", (run_id,)
             ):
                 metrics[name] = value
-        entry["runs"].append({"status": status, "seed": labels.get("seed"), "metrics": metrics})
+        entry["runs"].append({"id": run_id, "status": status, "seed": labels.get("seed"), "metrics": metrics})
     if not points:
         raise BadInput(f"--study {study}: the study has no runs")
     return points
