@@ -102,7 +102,8 @@ def load_study(con, study):
     runs = {r["id"]: r for entry in points.values() for r in entry["runs"]}
     for run_id, fluid, volume, model, law, stop_reason in con.execute(
         "SELECT r.id, json_extract(r.case_json, '$.fluid'), json_extract(r.case_json, '$.volume_cm3'), "
-        "coalesce(json_extract(r.case_json, '$.model'), ?2), coalesce(json_extract(r.case_json, '$.contact.model'), ?3), "
+        "coalesce(json_extract(r.case_json, '$.model'), ?2), "
+        "coalesce(json_extract(r.case_json, '$.contact.model'), ?3), "
         "(SELECT m.text_value FROM metrics m WHERE m.run_id = r.id AND m.name = 'stop_reason') "
         "FROM runs r JOIN study_runs sr ON sr.run_id = r.id WHERE sr.study = ?1",
         (study, DEFAULT_MODEL, DEFAULT_CONTACT_LAW),
@@ -278,12 +279,10 @@ def cell(number):
 
 
 def change_cell(c):
-    if not c:
+    if not c or math.isnan(c["change"]):
         return "n/a"
     n = c["n"] if c["method"] == "paired" else "/".join(str(k) for k in c["n"])
     text = f"{c['change']:+.3g}" + ("" if math.isnan(c["se"]) else f" ± {fmt(c['se'], 2)}")
-    if math.isnan(c["change"]):
-        text = "n/a"
     text = f"**{text}**" if c["moved"] else text
     return f"{text} ({n}, {c['method']})"
 

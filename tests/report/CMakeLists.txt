@@ -24,3 +24,9 @@ target_compile_definitions(test_report_models PRIVATE RUNOUT_EXE="$<TARGET_FILE:
                                                       RUNOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_report_models runout)
 gtest_discover_tests(test_report_models PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
+
+# report/gap.py (issue 16, point 5): the decomposition table on synthetic studies, against hand-computed values.
+add_executable(test_report_gap test_report_gap.cpp)
+target_link_libraries(test_report_gap PRIVATE runout_report GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_report_gap PRIVATE RUNOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_report_gap PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
