@@ -330,6 +330,8 @@ def finite(x):
 
 def number_json(number):
     out = {k: finite(v) for k, v in number.items() if k not in ("seeds", "why")}
+    if number.get("withheld"):
+        out["withheld_as"] = number["why"]  # "not settled" or "not reached"
     out["seeds"] = {str(s): v for s, v in sorted(number["seeds"].items())}
     return out
 

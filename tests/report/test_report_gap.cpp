@@ -320,6 +320,8 @@ TEST_F(ReportGap, PointsStepsAndTheMissingPointAgainstHandComputedValues) {
   expect_rel(p1["numbers"]["runout_norm"]["mean"], mean(settled_runout), "settled run-out");
   EXPECT_EQ(p1["numbers"]["runout_norm"]["n"], 2);
   EXPECT_EQ(p1["numbers"]["runout_norm"]["withheld"], 1);
+  EXPECT_EQ(p1["numbers"]["runout_norm"]["withheld_as"], "not settled");
+  EXPECT_EQ(p1["numbers"]["front_3tau_c"]["withheld_as"], "not reached");
   EXPECT_EQ(p1["numbers"]["aoa_min_deg"]["n"], 2);
   EXPECT_EQ(p1["numbers"]["front_1tau_c"]["n"], 3);
   EXPECT_EQ(p1["numbers"]["front_3tau_c"]["n"], 2);
