@@ -10,6 +10,7 @@
 #include "case/grain_sizes.hpp"
 #include "common/errors.hpp"
 #include "common/json_file.hpp"
+#include "common/math_constants.hpp"
 #include "common/param_table.hpp"
 #include "lammps-fix/lbm_psm_params.hpp"
 
@@ -17,7 +18,6 @@ namespace runout {
 namespace {
 
 using nlohmann::json;
-constexpr double kPi = 3.14159265358979323846;
 
 // The case's parameter table, one function per group. Sources (docs/SOURCES.md says what each fact is and
 // where it stands): [paper] Wang, Hosseini & Kumar, "Effect of initial volume on the run-out behavior of

@@ -4,12 +4,9 @@
 #include <sstream>
 
 #include "common/errors.hpp"
+#include "common/math_constants.hpp"
 
 namespace runout {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
 double zeta_from_restitution(double e) {
   const double l = std::log(e);

@@ -9,11 +9,10 @@
 
 #include "case/text_fields.hpp"
 #include "common/errors.hpp"
+#include "common/math_constants.hpp"
 
 namespace runout::crosscheck {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double parse_number(const std::string& field, const std::string& where) {
   double v = 0.0;

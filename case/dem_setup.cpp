@@ -4,11 +4,11 @@
 #include <sstream>
 
 #include "case/contact_law.hpp"
+#include "common/math_constants.hpp"
 
 namespace runout {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 double tan_deg(double deg) { return std::tan(deg * kPi / 180.0); }
 
 /// The authors' law (cb-geo/2d-lbm-dem, src/main.c, force_grains and force_WallB) in pair granular's words.

@@ -4,10 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "common/math_constants.hpp"
+
 namespace runout {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
 
 /// Cells of size 2 r_max over the column's width; rows are added as the deposit grows.

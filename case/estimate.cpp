@@ -10,11 +10,11 @@
 #include "case/fluid_plan.hpp"
 #include "case/grain_sizes.hpp"
 #include "common/errors.hpp"
+#include "common/math_constants.hpp"
 
 namespace runout {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 // 2-D random close packing of polydisperse discs, ~0.82 (Berryman 1983, PRA 27, 1053): the deposited column's
 // solid fraction is a little below it.
 constexpr double kPackingFraction = 0.8;

@@ -14,6 +14,8 @@
 #include <string>
 #include <utility>
 
+#include "common/math_constants.hpp"
+
 namespace runout::measure {
 namespace {
 
@@ -328,7 +330,7 @@ AngleOfAttack angle_of_attack(const std::vector<double>& profile_x, const std::v
   // the base, (front_x, 0), to the surface at a distance s behind it. The first `skip` metres are ignored
   // because the tip is a few loose grains whose chord angle is noise; `window` limits the measurement to the
   // nose.
-  constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+  constexpr double kRadToDeg = 180.0 / kPi;
   AngleOfAttack a;
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
@@ -385,7 +387,6 @@ std::vector<bool> flow_grains(const std::vector<Disc>& discs, const std::vector<
 FroudeSample front_froude(const std::vector<Disc>& discs, const std::vector<double>& vx,
                           const std::vector<bool>& in_flow, double front, double window, double profile_dx,
                           const FroudeConstruction& c, double rho_s, double rho_w, double g) {
-  constexpr double kPi = 3.14159265358979323846;
   FroudeSample f;
   const double x0 = front - window;
   double vx_sum = 0.0, vx_max = -std::numeric_limits<double>::infinity(), mv_sum = 0.0, m_sum = 0.0;

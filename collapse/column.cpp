@@ -18,6 +18,7 @@
 #include "collapse/run_support.hpp"
 #include "comm.h"
 #include "common/errors.hpp"
+#include "common/math_constants.hpp"
 #include "common/run_layout.hpp"
 #include "domain.h"
 #include "lammps.h"
@@ -33,7 +34,6 @@ using detail::log_path;
 using detail::seconds_since;
 using detail::write_file;
 using nlohmann::json;
-constexpr double kPi = 3.14159265358979323846;
 
 /// Runs under gravity until KE / E_pot stays below `threshold` for `hold` seconds, at most `max_time`.
 RelaxResult relax(LammpsSession& lmp, double dt, double chunk_time, double threshold, double hold,

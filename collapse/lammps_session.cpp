@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "atom.h"
+#include "common/math_constants.hpp"
 #include "domain.h"
 #include "input.h"
 #include "lammps-fix/register_styles.hpp"
@@ -17,10 +18,6 @@
 #include "update.h"
 
 namespace runout {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
 std::vector<measure::Disc> GrainState::discs() const {
   std::vector<measure::Disc> out(size());
