@@ -14,9 +14,12 @@
 #include "case/case_spec.hpp"
 #include "common/errors.hpp"
 #include "db/study_name.hpp"
+#include "tests/support/read_file.hpp"
 
 namespace runout::campaigns {
 namespace {
+
+using runout::testing::read_file;
 
 namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
@@ -188,11 +191,6 @@ int run_shell(const std::string& cmd) {
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 TEST_P(BadStudyTest, ExitTwoOneMessageDatabaseUntouched) {
   const BadStudy& bad = GetParam();
   const fs::path dir = fs::temp_directory_path() / ("runout-bad-study-" + std::string(bad.name));
@@ -205,7 +203,7 @@ TEST_P(BadStudyTest, ExitTwoOneMessageDatabaseUntouched) {
     if (std::string(command) != "validate") cmd += " --db " + (dir / "results.db").string();
     cmd += " > " + (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
     EXPECT_EQ(run_shell(cmd), 2) << command;
-    const std::string err = slurp(dir / "err.txt");
+    const std::string err = read_file(dir / "err.txt");
     EXPECT_NE(err.find(bad.path_in_message), std::string::npos) << command << ": " << err;
     EXPECT_NE(err.find(bad.value_in_message), std::string::npos) << command << ": " << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << command << ": one message: " << err;
@@ -293,7 +291,7 @@ TEST(Campaigns, MissingStudyFileIsExitTwo) {
   const std::string cmd = std::string(RUNOUT_EXE) + " run " + (dir / "nope.json").string() + " --db " +
                           (dir / "r.db").string() + " 2> " + (dir / "err.txt").string();
   EXPECT_EQ(run_shell(cmd), 2);
-  EXPECT_NE(slurp(dir / "err.txt").find("cannot be opened"), std::string::npos);
+  EXPECT_NE(read_file(dir / "err.txt").find("cannot be opened"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "r.db"));
   fs::remove_all(dir);
 }

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/read_file.hpp"
 #include "tests/support/run_cli.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -45,12 +46,7 @@ fs::path put(const TempDir& dir, const std::string& name, const std::string& tex
   return dir.write(name, text);
 }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using runout::testing::read_file;
 
 double metric(const fs::path& out, const std::string& name) {
   return nlohmann::json::parse(read_file(out / "metrics.json")).at(name).at("value").get<double>();

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "campaigns/child_process.hpp"
+#include "tests/support/read_file.hpp"
 
 namespace runout {
 namespace {
@@ -64,12 +65,7 @@ class TempDir {
   fs::path path_;
 };
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using runout::testing::read_file;
 
 /// `runout ARGS` in a child process, output to dir/<tag>.out and .err; under `mpirun -np ranks` when ranks >
 /// 1 (its own process group: a kill reaches mpirun and the ranks).

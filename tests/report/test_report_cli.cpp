@@ -18,9 +18,12 @@
 
 #include "report/output.hpp"
 #include "tests/report/design.hpp"
+#include "tests/support/read_file.hpp"
 #include "tests/support/run_cli.hpp"
 
 namespace {
+
+using runout::testing::read_file;
 
 namespace fs = std::filesystem;
 using runout::report::testing::design_runs;
@@ -34,13 +37,6 @@ struct Result {
 Result run(const std::string& args, bool merge_stderr = true) {
   const auto r = runout::testing::run_cli(RUNOUT_EXE, args, merge_stderr);
   return {r.exit_code, r.output};
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 /// RFC 4180 fields of each line (quoted fields may hold commas and doubled quotes; no newlines in ours).
@@ -392,7 +388,7 @@ void expect_all_figures(const fs::path& out) {
                         "fig4b_ke_total.png", "fig_table1_aoa.png", "fig5_pore_pressure.png",
                         "fig6_froude.png", "fig7_profiles.png", "fig2_snapshots.png",
                         "fig8_front_vorticity.png", "fig9_front_streamlines.png"}) {
-    const std::string png = read(out / f);
+    const std::string png = read_file(out / f);
     ASSERT_GT(png.size(), 1000u) << f;
     EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
     EXPECT_NE(png.find("IEND"), std::string::npos) << f;
@@ -568,7 +564,7 @@ TEST_F(ReportCli, AccuracyTableAgainstTheReferenceWithTheNoiseFloor) {
                                               " --db " + db.string() + " --out " + out.string(),
                                           true);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string md = read(out / "accuracy.md");
+  const std::string md = read_file(out / "accuracy.md");
   // | point | runs done | cost | means x3 | errors x3 |
   EXPECT_NE(md.find("| water.dx_m = 5e-05 (reference) | 1 / 1 | 4e+03 | 0.45 | 0.011 | 3.5 | - | - | - |"),
             std::string::npos)
@@ -587,7 +583,7 @@ TEST_F(ReportCli, AccuracyTableAgainstTheReferenceWithTheNoiseFloor) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| noise floor (default, seed sd) | | | 0.02 | 0.002 | 1 |"), std::string::npos) << md;
-  const std::string png = read(out / "accuracy_pareto.png");
+  const std::string png = read_file(out / "accuracy_pareto.png");
   ASSERT_GT(png.size(), 1000u);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   // A study that is not in the database: exit 2, named.

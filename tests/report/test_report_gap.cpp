@@ -18,9 +18,12 @@
 #include "db/sqlite.hpp"
 #include "report/output.hpp"
 #include "tests/report/synthetic_study.hpp"
+#include "tests/support/read_file.hpp"
 #include "tests/support/run_cli.hpp"
 
 namespace {
+
+using runout::testing::read_file;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -28,13 +31,6 @@ using runout::report::testing::SyntheticDatabase;
 using runout::report::testing::SyntheticRun;
 
 constexpr double kRelTol = 1e-12;  // the script's arithmetic against ours: rounding only
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 double mean(const std::vector<double>& v) {
   double sum = 0.0;
@@ -275,7 +271,7 @@ TEST_F(ReportGap, PointsStepsAndTheMissingPointAgainstHandComputedValues) {
   const fs::path out = dir_ / "gap";
   const auto r = gap(db, "gap", out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const json j = json::parse(read(out / "gap.json"));
+  const json j = json::parse(read_file(out / "gap.json"));
   ASSERT_EQ(j["points"].size(), 4u) << j.dump(1);
   const json& p0 = j["points"][0];
   const json& p1 = j["points"][1];
@@ -357,7 +353,7 @@ TEST_F(ReportGap, PointsStepsAndTheMissingPointAgainstHandComputedValues) {
   EXPECT_TRUE(j["steps"][2]["changes"].empty());
   EXPECT_EQ(j["missing"], json::array({"water.buoyancy = false, water.coupling = ibb"}));
 
-  const std::string md = read(out / "gap.md");
+  const std::string md = read_file(out / "gap.md");
   EXPECT_NE(md.find("Missing points: water.buoyancy = false, water.coupling = ibb (model physical): no "
                     "finished run of 3 (3 pending)."),
             std::string::npos)
@@ -367,7 +363,7 @@ TEST_F(ReportGap, PointsStepsAndTheMissingPointAgainstHandComputedValues) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("not settled (3)"), std::string::npos) << md;
-  const std::string png = read(out / "gap.png");
+  const std::string png = read_file(out / "gap.png");
   ASSERT_GT(png.size(), 1000u);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
 }
@@ -378,7 +374,7 @@ TEST_F(ReportGap, WithoutSharedSeedsTheRatioIsOfMeansAndTheStepWelch) {
   const fs::path out = dir_ / "welch";
   const auto r = gap(db, "gap_welch", out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const json j = json::parse(read(out / "gap.json"));
+  const json j = json::parse(read_file(out / "gap.json"));
   const std::vector<double> ke = {kBuoyancyKe[0], kBuoyancyKe[1]}, t = {kBuoyancyT[0], kBuoyancyT[1]};
   const json& k1 = j["points"][1]["numbers"]["ke_peak_ratio"];
   EXPECT_EQ(k1["method"], "ratio of means");

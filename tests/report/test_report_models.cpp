@@ -17,9 +17,12 @@
 #include "report/output.hpp"
 #include "report/tables.hpp"
 #include "tests/report/design.hpp"
+#include "tests/support/read_file.hpp"
 #include "tests/support/run_cli.hpp"
 
 namespace {
+
+using runout::testing::read_file;
 
 namespace fs = std::filesystem;
 using runout::report::testing::design_runs;
@@ -35,13 +38,6 @@ struct Result {
 Result run(const std::string& args, bool merge_stderr = false) {
   const auto r = runout::testing::run_cli(RUNOUT_EXE, args, merge_stderr);
   return {r.exit_code, r.output};
-}
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 /// `text` with every occurrence of `what` replaced by `by`.
@@ -132,7 +128,7 @@ TEST_F(ReportModels, OneModelStudyReadsExactlyAsBefore) {
     const Result r = run(o.args);
     const std::string got =
         replace_all(r.out, commit_, "COMMIT") + "exit " + std::to_string(r.exit_code) + "\n";
-    EXPECT_EQ(got, read(expected / o.file)) << o.file << ": " << o.args;
+    EXPECT_EQ(got, read_file(expected / o.file)) << o.file << ": " << o.args;
   }
 }
 
