@@ -50,7 +50,7 @@ target_link_libraries(test_coupling_units PRIVATE runout_fix_params GTest::gtest
 target_compile_definitions(test_coupling_units PRIVATE RUNOUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_coupling_units PROPERTIES LABELS quick DISCOVERY_TIMEOUT 60)
 add_executable(test_coupling lammps/test_main.cpp coupling/test_settling.cpp coupling/test_momentum.cpp
-  coupling/test_hydrostatics.cpp coupling/test_stability.cpp)
+  coupling/test_hydrostatics.cpp coupling/test_stability.cpp coupling/test_ibb_wall_gap.cpp)
 target_link_libraries(test_coupling PRIVATE runout_collapse GTest::gtest)
 gtest_discover_tests(test_coupling PROPERTIES LABELS validation DISCOVERY_TIMEOUT 60)
 # fix lbm/psm decomposed over MPI ranks against one rank (issue 17): under mpirun at 2 and 4 ranks (4

@@ -1102,15 +1102,17 @@ void Solver::ibb_kernel(const Op& op, const T* src, T* dst) {
       const double wall = -6.0 * kW[p] * rho * (kCx[p] * uwx + kCy[p] * uwy);  // 2 w rho c_{-p}.u_w / c_s^2
       double fin;
       if (qw < 0.5) {
-        // Bouzidi et al. 2001, Eq. 5: needs f*_p one node further from the wall, at x_f - c_p.
+        // Bouzidi et al. 2001, Eq. 5: needs f*_p one node further from the wall, at x_f - c_p. Where that
+        // node is not fluid (a side wall, a fixed obstacle, another disc), the half-way bounce-back at the
+        // face between the two nodes stands for it: f*_p(x_f - c_p) := f*_{-p}(x_f) (ibb.hpp, "Narrow gaps").
         int fi = i - kCx[p], fj = j - kCy[p];
         bool fluid = true;
         if (fi < 0 || fi >= nx) fluid = px, fi = (fi + nx) % nx;
         if (fj < 0 || fj >= ny) fluid = fluid && py, fj = (fj + ny) % ny;
         const std::size_t ff = index(fi, fj);
         fluid = fluid && !excluded(ff);
-        fin = fluid ? 2.0 * qw * fp + (1.0 - 2.0 * qw) * load_pop(src, p, pop(p, ff)) + wall
-                    : fp + wall;  // fallback: half-way bounce-back
+        const double far = fluid ? load_pop(src, p, pop(p, ff)) : load_pop(src, back, pop(back, idx));
+        fin = 2.0 * qw * fp + (1.0 - 2.0 * qw) * far + wall;
       } else {
         // Eq. 6.
         fin = fp / (2.0 * qw) + (2.0 * qw - 1.0) / (2.0 * qw) * load_pop(src, back, pop(back, idx)) +

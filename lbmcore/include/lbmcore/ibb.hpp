@@ -9,9 +9,20 @@
 // surface velocity at the wall point and rho the density of x_f:
 //   q < 1/2:  f_{-p}(x_f) = 2q f*_p(x_f) + (1 - 2q) f*_p(x_f - c_p) + m,
 //   q >= 1/2: f_{-p}(x_f) = f*_p(x_f) / (2q) + (2q - 1)/(2q) f*_{-p}(x_f) + m / (2q).
-// Fallback: where q < 1/2 and x_f - c_p is not a fluid node (solid, a fixed obstacle, or outside a
-// non-periodic side) the link takes the half-way bounce-back f*_p(x_f) + m. (The authors' code reads that
-// node whatever it is, also when it lies inside another grain.)
+// Narrow gaps: where q < 1/2 and x_f - c_p is not a fluid node (beyond a non-periodic side, a fixed obstacle
+// or another disc), Eq. 5's f*_p(x_f - c_p) is taken as what the half-way bounce-back at the face between
+// the two nodes returns into x_f, f*_{-p}(x_f) (Ladd 1994, J. Fluid Mech. 271, 285):
+//   f_{-p}(x_f) = 2q f*_p(x_f) + (1 - 2q) f*_{-p}(x_f) + m.
+// At a side wall that is the wall's own rule (a node beyond a half-way wall holds the mirror of x_f's
+// population), and it is the value the authors' code reads there: its wall row holds the bounce-back of the
+// fluid node's own population. Why not the plain half-way bounce-back f*_p(x_f) + m (the rule until issue
+// 16): a node closed along c_p on both sides (the one-node layer between the base and a disc resting on it,
+// or between two discs) then returns its momentum along c_p reversed and undamped every step, a neutral
+// mode (eigenvalue -1) that viscosity does not damp at tau -> 1/2. A free disc closes a loop on it: the
+// disc's velocity feeds the mode through m, the mode's alternating momentum exchange accelerates the disc,
+// and the coupled mode grew by 0.2-0.5% per fluid step until the fluid went unstable under grains resting on
+// the base (docs/FIDELITY.md). With the rule above the mode decays by |1 - 2 (q_1 + q_2)| per step, q_1 and
+// q_2 the cuts on either side (q = 1/2 for a side wall): < 1 in any gap shorter than one link.
 //
 // Force on the disc: the Galilean-invariant momentum exchange of Wen, Zhang, Tu, Wang & Fang (2014, J.
 // Comput. Phys. 266, 161, Eq. 13), per cut link F = f*_p (c_p - u_w) - f_{-p} (c_{-p} - u_w), torque
