@@ -59,6 +59,7 @@ void FixLbmPsm::post_neighbor() {
   std::vector<double> mine(3 * by_tag_.size(), 0.0), all(mine.size(), 0.0);
   for (long tag : owned_tags_) {
     const auto t = static_cast<std::size_t>(tag);
+    if (t >= by_tag_.size()) continue;  // no load stored for it
     mine[3 * t] = by_tag_[t].fx;
     mine[3 * t + 1] = by_tag_[t].fy;
     mine[3 * t + 2] = by_tag_[t].torque;
@@ -644,6 +645,17 @@ void FixLbmPsm::restore(lbm::Solver&& solver, State state) {
   stored_sum_ = state.stored_sum;
   applied_sum_ = state.applied_sum;
   if (decomposed_ && comm->me != 0) stored_sum_ = applied_sum_ = {0.0, 0.0};  // the global sums: rank 0's
+  if (decomposed_) {
+    // by_tag_ is every tag's load on every rank already. Without this, the setup's post_neighbor saw cuts
+    // other than those of the (never run) last fluid step and spread the loads of the owned tags of that
+    // step, none: every load was zeroed for the rest of the interrupted fluid interval (all 2-rank
+    // submerged collapses, at their t = 0 rebuild). If the cuts move before the next fluid step, each tag
+    // is spread from the rank that owns it now (one owner per tag, as at a fluid step).
+    owned_tags_.clear();
+    for (int i = 0; i < atom->nlocal; ++i)
+      if (atom->mask[i] & groupbit) owned_tags_.push_back(static_cast<long>(atom->tag[i]));
+    load_cuts_ = cuts_;
+  }
   timers_ = state.timers;
   max_lattice_velocity_ = state.max_lattice_velocity;
   dt_dem_ = update->dt;

@@ -11,10 +11,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "coupled_scene.hpp"
 #include "lbmcore/solver.hpp"
+#include "tests/support/temp_dir.hpp"
 
 namespace runout {
 namespace {
@@ -114,6 +116,73 @@ TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
       "%d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position %.3g m, "
       "population %.3g\n",
       ranks, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+}
+
+// A run restored between two fluid steps (a checkpoint's lattice and state, as the collapse does at its
+// t = 0 rebuild and at every checkpoint) continues as the uninterrupted run. The whole lattice and its
+// state come from a one-rank run of the same scene on every rank (identical), saved and loaded as a
+// checkpoint does; the decomposed fix takes its block and the loads still to be applied. Before the fix in
+// restore(), the setup's post_neighbor zeroed every stored load on several ranks (the grains went without
+// their hydrodynamic load for the rest of the fluid interval: here 3 of 5 DEM steps).
+TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  const testing::SceneSpec s = scene_spec();
+  const auto set_velocities = [](testing::CoupledScene& sc) {
+    sc.lmp().command("velocity all set 0.015 -0.005 0");
+    sc.lmp().command("set atom 2 omega 0 0 40");
+  };
+  testing::CoupledScene whole(s, MPI_COMM_SELF);  // on every rank: the saved run
+  set_velocities(whole);
+  whole.run(0);
+  constexpr int kFluidSteps = 30, kIntoInterval = 2;
+  whole.run(static_cast<long long>(kFluidSteps) * s.substeps + kIntoInterval);
+  const long long step = whole.lmp().step();
+  const FixLbmPsm::State state = whole.fix().state();
+  ASSERT_GT(state.remaining_substeps, 0);
+  const testing::TempDir dir("runout-restore");
+  const std::string lattice = (dir.path() / "lattice.bin").string();
+  whole.fix().solver().save_checkpoint(lattice);
+
+  // The restored run: the grains where the saved run has them, then the lattice and the state.
+  testing::CoupledScene restored(s);
+  const GrainState g = whole.lmp().gather();
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    char line[320];
+    std::snprintf(line, sizeof line, "set atom %ld x %.17g y %.17g vx %.17g vy %.17g omega 0 0 %.17g",
+                  static_cast<long>(g.tag[i]), g.x[i], g.y[i], g.vx[i], g.vy[i], g.omega[i]);
+    restored.lmp().command(line);
+  }
+  restored.lmp().command("reset_timestep " + std::to_string(step));
+  restored.fix().restore(lbm::Solver::load_checkpoint(lattice), state);
+  EXPECT_EQ(restored.fix().decomposed(), ranks > 1);
+  constexpr int kMore = 10;  // fluid steps after the restore
+  whole.run(static_cast<long long>(kMore) * s.substeps);
+  restored.run(static_cast<long long>(kMore) * s.substeps);
+
+  const GrainState a = restored.lmp().gather(), b = whole.lmp().gather();
+  restored.fix().gather_lattice();
+  if (rank != 0) return;
+  ASSERT_EQ(a.size(), b.size());
+  double worst_v = 0.0, vscale = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    vscale = std::max(vscale, std::hypot(b.vx[i], b.vy[i]));
+    worst_v = std::max({worst_v, std::abs(a.vx[i] - b.vx[i]), std::abs(a.vy[i] - b.vy[i])});
+  }
+  const lbm::Solver& la = restored.fix().lattice();
+  const lbm::Solver& lb = whole.fix().solver();
+  double worst_f = 0.0;
+  for (int j = 0; j < lb.ny(); ++j)
+    for (int i = 0; i < lb.nx(); ++i)
+      for (int q = 0; q < 9; ++q)
+        worst_f = std::max(worst_f, std::abs(la.population(q, i, j) - lb.population(q, i, j)));
+  // Round-off as in MatchesOneRankStepByStepAndAtTheEnd (same bounds). Without the stored loads for 3 DEM
+  // steps the grains' velocities were off by 6e-3 relative (measured at 2 ranks).
+  EXPECT_LT(worst_v / vscale, 1e-12);
+  EXPECT_LT(worst_f, 1e-13);
+  std::printf("restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n", ranks,
+              worst_v / vscale, worst_f);
 }
 
 }  // namespace
