@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/errors.hpp"
 
@@ -29,6 +30,19 @@ double clipped_restitution_from_zeta(double zeta) {
 double tsuji_alpha(double e) {
   // Horner form of 1.2728 - 4.2783 e + 11.087 e^2 - 22.348 e^3 + 27.467 e^4 - 18.022 e^5 + 4.8218 e^6
   return 1.2728 + e * (-4.2783 + e * (11.087 + e * (-22.348 + e * (27.467 + e * (-18.022 + e * 4.8218)))));
+}
+
+double tsuji_input_for_one_more_init(double input) {
+  if (!(input >= tsuji_alpha(1.0) && input <= tsuji_alpha(0.0)))
+    throw std::invalid_argument("tsuji_input_for_one_more_init: " + std::to_string(input) +
+                                " is outside the range of LAMMPS's Tsuji polynomial on [0, 1]");
+  // alpha decreases monotonically on [0, 1]: bisection to machine precision.
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (tsuji_alpha(mid) > input ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
 }
 
 double tsuji_input_for_restitution(double e, const std::string& field) {

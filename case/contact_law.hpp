@@ -27,6 +27,13 @@ double tsuji_alpha(double e_input);
 /// (alpha(0) = 1.2728, zeta = 0.636, e ~ 0.075).
 double tsuji_input_for_restitution(double e, const std::string& field);
 
+/// The `damping tsuji` input x with tsuji_alpha(x) == input (x in [0, 1]): for a wall fix that this LAMMPS
+/// initialises once more than the one init that converts `input` (each init of fix wall/gran converts its
+/// Tsuji input again, test WallCollision.ThisLammpsConvertsTheTsujiWallDampingAgainAtEveryInit), x
+/// converted twice gives the coefficient that `input` converted once gives. Requires tsuji_alpha(1) <=
+/// input <= tsuji_alpha(0) (std::invalid_argument otherwise).
+double tsuji_input_for_one_more_init(double input);
+
 /// Damping ratio of a constant dashpot eta [N s/m^2] on a pair of effective mass m_eff [kg/m] with spring kn
 /// [N/m^2], all per metre of depth: zeta = eta / (2 sqrt(kn m_eff)). The authors' law ("paper_code") has one
 /// eta for every pair, so zeta, and the restitution, vary with the pair's size.

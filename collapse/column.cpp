@@ -569,7 +569,17 @@ std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm co
   lmp->command("read_restart " + lmp->quoted_path(ckpt.dir / kCheckpointRestart));
   lmp->commands(dynamics_commands(dem.skin, dem.dt, dem.rotation));
   lmp->commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
-  for (const std::string& c : wall_commands(spec, geo, dem, sc, spec.walls.friction_deg))
+  // Several ranks, submerged: balance_submerged's `balance` inits the whole system once more after these
+  // walls, and each init of fix wall/gran converts its Tsuji input again (WallCollision.ThisLammpsConverts
+  // ...). The walls cannot follow the balance: they take their contact histories from the restart by atom
+  // when defined, which the balance's migration would mismatch (measured). So their input is the one that
+  // two conversions turn into what one conversion of the case's input gives. Without it every 2-rank
+  // submerged collapse ran with wall restitution ~0.83 instead of the case's 0.26 (the end wall, defined
+  // after the balance, had one init).
+  DemParameters wall_dem = dem;
+  if (plan && lmp->ranks() > 1 && spec.contact.model != ContactModel::paper_code)
+    wall_dem.tsuji_walls = tsuji_input_for_one_more_init(dem.tsuji_walls);
+  for (const std::string& c : wall_commands(spec, geo, wall_dem, sc, spec.walls.friction_deg))
     if (!defines_fix(c, kGateFix) && !(plan && defines_fix(c, kEndWallFix))) lmp->command(c);
   lmp->commands({sc.gravity, sc.guard, "thermo 1000000"});
   if (plan) {

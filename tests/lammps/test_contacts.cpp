@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "atom.h"
 #include "case/case_spec.hpp"
@@ -69,8 +70,12 @@ Collision collide_pair(const CaseSpec& spec, double r1, double r2, double v, dou
 
 /// A disc thrown at the base wall (wall contact law of the case). extra_inits: LAMMPS inits (`run 0`) of the
 /// wall fix before the collision's own setup.
-Collision collide_wall(const CaseSpec& spec, double r, double v, double dt, int extra_inits = 0) {
-  const DemParameters dem = derive_dem(spec);
+// extra_inits runs 0 (each an init) between the wall's definition and the collision; tsuji_input replaces
+// the case's wall input when given (> 0).
+Collision collide_wall(const CaseSpec& spec, double r, double v, double dt, int extra_inits = 0,
+                       double tsuji_input = 0.0) {
+  DemParameters dem = derive_dem(spec);
+  if (tsuji_input > 0.0) dem.tsuji_walls = tsuji_input;
   LammpsSession lmp(MPI_COMM_WORLD, "");
   lmp.commands(box_commands(-0.02, 0.02, -0.02, 0.02, dem.skin, dt));
   lmp.create_discs({{0.0, r * 1.2, r}}, spec.grains.density);
@@ -140,6 +145,21 @@ TEST(WallCollision, ThisLammpsConvertsTheTsujiWallDampingAgainAtEveryInit) {
   const double twice = collide_wall(spec, r, 0.1, tc / 400.0, 1).restitution;
   EXPECT_GT(twice, 0.5) << "the second init no longer changes the wall damping: LAMMPS fixed?";
   std::printf("[wall/gran tsuji] restitution after 1 init 0.26 (case), after 2 inits %.3f\n", twice);
+}
+
+// The workaround for the defect above where one more init cannot be avoided (several ranks: the `balance`
+// of a submerged collapse's rebuilt instance, after its walls, collapse/column.cpp resume_instance): the
+// input that two conversions turn into what one conversion of the case's input gives keeps the case's
+// restitution through two inits.
+TEST(WallCollision, TheInputForOneMoreInitKeepsTheRestitutionThroughTwoInits) {
+  const CaseSpec spec = paper_case();
+  const DemParameters dem = derive_dem(spec);
+  const double input = tsuji_input_for_one_more_init(dem.tsuji_walls);
+  EXPECT_NEAR(tsuji_alpha(input), dem.tsuji_walls, 1e-14);
+  const double r = 0.7e-3;
+  const double tc = contact_time(spec.walls.kn, disc_mass(spec.grains.density, r), spec.walls.restitution);
+  EXPECT_NEAR(collide_wall(spec, r, 0.1, tc / 400.0, 1, input).restitution, 0.26, 0.01);
+  EXPECT_THROW(tsuji_input_for_one_more_init(tsuji_alpha(0.0) + 0.1), std::invalid_argument);
 }
 
 // At the simulation's own time step (dt_factor of the contact time) the restitution still holds.
