@@ -100,6 +100,23 @@ std::vector<std::string> wall_commands(const CaseSpec& spec, const CaseGeometry&
   return walls;
 }
 
+/// Several ranks: LAMMPS's `balance` command inits the whole system, and this LAMMPS's fix wall/gran converts
+/// its Tsuji input again at every init (test WallCollision.ThisLammpsConvertsTheTsujiWallDampingAgainAt...):
+/// wall fixes defined before `balances` balance commands and the run that uses them get the input that
+/// 1 + balances conversions turn into what one conversion of the case's input gives
+/// (tsuji_input_for_one_more_init; test WallCollision.TheInputForOneMoreInit...). The walls cannot follow
+/// the balance where they take their contact histories from a restart: they take them by atom when
+/// defined, and the balance's migration would mismatch them (measured). Without this, 2-rank runs had
+/// walls of restitution ~0.83 (two inits) or ~0.9 (three) instead of the case's 0.26.
+DemParameters walls_before_balances(const CaseSpec& spec, DemParameters dem, int balances) {
+  if (spec.contact.model == ContactModel::paper_code) return dem;  // no Tsuji input
+  for (int k = 0; k < balances; ++k) dem.tsuji_walls = tsuji_input_for_one_more_init(dem.tsuji_walls);
+  return dem;
+}
+
+/// The balance commands balance_ranks or balance_submerged issue: one on several ranks, none on one.
+int balance_commands(const LammpsSession& lmp) { return lmp.ranks() > 1 ? 1 : 0; }
+
 /// The end wall of a submerged run: grains and fluid share the tank's.
 std::string tank_end_wall_command(const CaseSpec& spec, const DemParameters& dem, const FluidPlan& plan) {
   return wall_fix_command(kEndWallFix, spec.walls, dem.tsuji_walls, spec.walls.friction_deg,
@@ -248,13 +265,15 @@ void remove_dir(const std::string& dir, MPI_Comm comm) {
 }
 
 /// The grains placed in the box with the case's contact law and walls, gravity and the guard (both
-/// preparation paths, deposited and from a file, start the prepared column's LAMMPS instance this way).
+/// preparation paths, deposited and from a file, start the prepared column's LAMMPS instance this way);
+/// `balances_after`: the balance commands between the walls and the run (walls_before_balances).
 void place_grains(LammpsSession& lmp, const CaseSpec& spec, const CaseGeometry& geo, const DemParameters& dem,
-                  const Scene& sc, const std::vector<measure::Disc>& discs) {
+                  const Scene& sc, const std::vector<measure::Disc>& discs, int balances_after) {
   lmp.commands(sc.box);
   lmp.create_discs(discs, spec.grains.density);
   lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
-  lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
+  lmp.commands(wall_commands(spec, geo, walls_before_balances(spec, dem, balances_after), sc,
+                             spec.walls.friction_deg));
   lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
 }
 
@@ -338,7 +357,7 @@ ColumnRecord file_column_files(const CaseSpec& spec, MPI_Comm comm, const std::s
   rec.deposited = file.discs.size();
   rec.relaxation.converged = true;  // nothing to relax: the file's state is the initial state
   LammpsSession lmp(comm, log_path(log_dir, run_layout::kRelaxationLog));
-  place_grains(lmp, spec, geo, dem, sc, file.discs);
+  place_grains(lmp, spec, geo, dem, sc, file.discs, 0);
   lmp.command("velocity all set 0 0 0");
   save_column(lmp, dir, rec, t0, rank, comm);
   return rec;
@@ -372,7 +391,7 @@ ColumnRecord prepare_column_files(const CaseSpec& spec, MPI_Comm comm, const std
     lmp.commands(sc.box);
     lmp.create_discs(deposit.discs, spec.grains.density);
     lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, 0.0));
-    lmp.commands(wall_commands(spec, geo, dem, sc, 0.0));
+    lmp.commands(wall_commands(spec, geo, walls_before_balances(spec, dem, balance_commands(lmp)), sc, 0.0));
     lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
     balance_ranks(lmp);  // after the pair style: fix balance must follow its neigh_history fix
     if (spec.deposition.compaction_damping_per_tau_c > 0.0) {
@@ -399,7 +418,7 @@ ColumnRecord prepare_column_files(const CaseSpec& spec, MPI_Comm comm, const std
 
   // 2. The trimmed column with friction, gate closed, relaxed to equilibrium under gravity.
   LammpsSession lmp(comm, log_path(log_dir, run_layout::kRelaxationLog));
-  place_grains(lmp, spec, geo, dem, sc, kept);
+  place_grains(lmp, spec, geo, dem, sc, kept, balance_commands(lmp));
   balance_ranks(lmp);  // after the pair style: fix balance must follow its neigh_history fix
   bool needs_setup = true;
   rec.relaxation = relax(lmp, dem.dt, chunk_time, spec.deposition.relax_ke_threshold,
@@ -434,7 +453,10 @@ PreparedColumn load_column(const CaseSpec& spec, MPI_Comm comm, const std::strin
   lmp.commands(dynamics_commands(dem.skin, dem.dt, dem.rotation));
   // The contact law is given again (the restart holds it too): the case, not the file, defines it.
   lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
-  lmp.commands(wall_commands(spec, geo, dem, sc, spec.walls.friction_deg));
+  // The walls see this balance_ranks and, submerged, submerge_column's balance_submerged before the run.
+  const int balances = balance_commands(lmp) * (spec.fluid == Fluid::water ? 2 : 1);
+  lmp.commands(
+      wall_commands(spec, geo, walls_before_balances(spec, dem, balances), sc, spec.walls.friction_deg));
   lmp.commands({sc.gravity, sc.guard, "thermo 1000000"});
   balance_ranks(lmp);
   col.deposited = rec.deposited;
@@ -569,16 +591,9 @@ std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm co
   lmp->command("read_restart " + lmp->quoted_path(ckpt.dir / kCheckpointRestart));
   lmp->commands(dynamics_commands(dem.skin, dem.dt, dem.rotation));
   lmp->commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
-  // Several ranks, submerged: balance_submerged's `balance` inits the whole system once more after these
-  // walls, and each init of fix wall/gran converts its Tsuji input again (WallCollision.ThisLammpsConverts
-  // ...). The walls cannot follow the balance: they take their contact histories from the restart by atom
-  // when defined, which the balance's migration would mismatch (measured). So their input is the one that
-  // two conversions turn into what one conversion of the case's input gives. Without it every 2-rank
-  // submerged collapse ran with wall restitution ~0.83 instead of the case's 0.26 (the end wall, defined
-  // after the balance, had one init).
-  DemParameters wall_dem = dem;
-  if (plan && lmp->ranks() > 1 && spec.contact.model != ContactModel::paper_code)
-    wall_dem.tsuji_walls = tsuji_input_for_one_more_init(dem.tsuji_walls);
+  // The walls see balance_submerged's (or balance_ranks's) balance before the run (the end wall of a
+  // submerged run comes after it).
+  const DemParameters wall_dem = walls_before_balances(spec, dem, balance_commands(*lmp));
   for (const std::string& c : wall_commands(spec, geo, wall_dem, sc, spec.walls.friction_deg))
     if (!defines_fix(c, kGateFix) && !(plan && defines_fix(c, kEndWallFix))) lmp->command(c);
   lmp->commands({sc.gravity, sc.guard, "thermo 1000000"});
