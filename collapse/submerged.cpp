@@ -10,6 +10,7 @@
 
 #include "atom.h"
 #include "common/errors.hpp"
+#include "common/math_constants.hpp"
 #include "lammps-fix/fix_lbm_psm.h"
 #include "lammps.h"
 #include "lbmcore/errors.hpp"
@@ -19,10 +20,6 @@
 #include "modify.h"
 
 namespace runout {
-
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}  // namespace
 
 FixLbmPsm& fluid_fix(LammpsSession& lmp) {
   auto* modify = lmp.lammps()->modify;
