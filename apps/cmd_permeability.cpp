@@ -18,6 +18,7 @@
 #include "case/column_file.hpp"
 #include "common/errors.hpp"
 #include "fluid/permeability.hpp"
+#include "lammps-fix/lbm_psm_params.hpp"
 #include "lbmcore/errors.hpp"
 
 namespace runout::cli {
@@ -29,10 +30,10 @@ struct PermeabilityCli {
   std::vector<std::string> windows;  // "x0,y0,w,h"
   bool fractions = false;
   std::vector<std::string> couplings{"psm", "ibb"};
-  std::vector<double> radius_ratios{0.8};
+  std::vector<double> radius_ratios{lbm_psm_defaults().hradius};  // the case table's (the paper's 0.8)
   std::vector<double> taus{0.504};
   bool les = false;
-  double smagorinsky = 0.1;
+  double smagorinsky = lbm_psm_defaults().smagorinsky;
   double buffer_radii = 2.0;
   double margin_radii = 2.0;
   double body_force = 2e-9;

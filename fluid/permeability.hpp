@@ -47,8 +47,9 @@ struct LatticeDisc {
 
 struct PermeabilityOptions {
   PermeabilityCoupling coupling = PermeabilityCoupling::kPsm;
-  /// Hydrodynamic radius / grain radius (the covered disc of either coupling).
-  double radius_ratio = 0.8;
+  /// Hydrodynamic radius / grain radius (the covered disc of either coupling); no default here: the
+  /// caller gives it (runout fluid permeability takes the case table's, water.hydrodynamic_radius_factor).
+  double radius_ratio = 0.0;
   lbm::CollisionConfig collision;  ///< operator, tau, MRT rates, LES
   /// Body force density along x (lattice units). Small: the pore Reynolds number must stay << 1 (Darcy).
   double body_force = 1e-8;
