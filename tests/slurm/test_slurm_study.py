@@ -349,14 +349,9 @@ def checkpoint_resume_and_ranks(exe, env, work, t0):
         fail("collect after everything was ingested:\n" + text)
 
 
-def study_name_and_size(path):
-    """The study's name and run count, from `runout validate`-checked JSON: name, and the product of `vary`."""
+def study_name(path):
     with open(path) as f:
-        spec = json.load(f)
-    count = 1
-    for values in spec.get("vary", {}).values():
-        count *= len(values)
-    return spec["name"], count
+        return json.load(f)["name"]
 
 
 def main():
@@ -386,16 +381,19 @@ def main():
 
         # 1. The smoke study (or --study), both ways.
         first = only_study or os.path.join(source, "campaigns", "smoke.json")
-        name, count = study_name_and_size(first)
+        name = study_name(first)
         t_start = time.time()
         runout(exe, ["run", first, "--db", "local.db", "--jobs", "2"], env, work, name + "-local", 0)
         t_local = time.time()
+        local = db_view(os.path.join(work, "local.db"), name)
+        count = len(local["ids"])  # the runner's own expansion of the study (vary and zip)
+        if not only_study and count != 8:  # smoke: 2 volumes x dry/submerged x 2 seeds
+            fail("smoke study: %d runs in the local database, 8 expected" % count)
         rc, text = runout(exe, ["run", first, "--db", "slurm.db", "--executor", "slurm", "--array-limit", "2"],
                           env, work, name + "-slurm", 0)
         if "submitted %d run(s) as Slurm job" % count not in text or "%d done" % count not in text:
             fail("%s through Slurm:\n%s" % (name, text))
-        check_same_as_local(db_view(os.path.join(work, "local.db"), name),
-                            db_view(os.path.join(work, "slurm.db"), name), name)
+        check_same_as_local(local, db_view(os.path.join(work, "slurm.db"), name), name)
         print("%s: %d runs through Slurm, ids and metrics equal to the local executor's (local %.1f s, "
               "Slurm %.1f s)" % (name, count, t_local - t_start, time.time() - t_local), flush=True)
         if not only_study:
