@@ -29,13 +29,18 @@ std::string paper_code_law_words(const ContactParams& c, double mu) {
          num(c.tangential_damping / c.normal_damping) + " " + num(mu) + " damping velocity limit_damping";
 }
 
+/// True when the law has `rolling sds` (runout's law with rolling friction and friction).
+bool has_rolling(const ContactParams& c, double friction_deg) {
+  return c.model != ContactModel::paper_code && c.rolling_friction > 0.0 && friction_deg > 0.0;
+}
+
 /// The shared contact-law words of pair_coeff and wall/gran granular.
 std::string law_words(const ContactParams& c, double tsuji_input, double friction_deg) {
   const double mu = tan_deg(friction_deg);
   if (c.model == ContactModel::paper_code) return paper_code_law_words(c, mu);
   std::string s = "hooke " + num(c.kn) + " " + num(tsuji_input) + " tangential linear_history " + num(c.kt) +
                   " " + num(c.tangential_damping_ratio) + " " + num(mu) + " damping tsuji";
-  if (c.rolling_friction > 0.0 && friction_deg > 0.0)
+  if (has_rolling(c, friction_deg))
     s += " rolling sds " + num(c.rolling_stiffness) + " 0 " + num(c.rolling_friction);
   return s;
 }
@@ -74,7 +79,13 @@ DemParameters derive_dem(const CaseSpec& spec) {
 }
 
 std::vector<std::string> pair_commands(const ContactParams& c, double tsuji_input, double friction_deg) {
-  return {"pair_style granular", "pair_coeff * * " + law_words(c, tsuji_input, friction_deg)};
+  std::vector<std::string> commands = {"pair_style granular",
+                                       "pair_coeff * * " + law_words(c, tsuji_input, friction_deg)};
+  // The history is tangential displacement (3 values), then rolling (3): fix runout/rolling_history keeps
+  // the rolling part the same on both sides of a contact, which this LAMMPS does not (docs/fix_lbm_psm.md).
+  if (has_rolling(c, friction_deg))
+    commands.push_back(std::string("fix ") + kRollingHistoryFix + " all runout/rolling_history index 3");
+  return commands;
 }
 
 std::string wall_fix_command(const std::string& id, const ContactParams& c, double tsuji_input,

@@ -24,7 +24,11 @@ DemParameters derive_dem(const CaseSpec& spec);
 
 /// `pair_style granular` + `pair_coeff` for grain-grain contacts, in the words of the case's contact.model
 /// (paper_code ignores `tsuji_input`). `friction_deg` overrides the case's
-/// friction (the deposition runs frictionless); rolling resistance is off when friction is zero.
+/// friction (the deposition runs frictionless); rolling resistance is off when friction is zero. With
+/// rolling resistance, a third command defines fix runout/rolling_history (ID kRollingHistoryFix) after the
+/// pair: this LAMMPS negates a contact's rolling history when the contact changes sides in the neighbour
+/// list (lammps-fix/fix_rolling_history.h).
+inline constexpr const char* kRollingHistoryFix = "rolling_history";
 std::vector<std::string> pair_commands(const ContactParams& c, double tsuji_input, double friction_deg);
 
 /// `fix ID all wall/gran granular ...` with the wall contact law and a wall specification such as

@@ -1,6 +1,7 @@
 #include "lammps-fix/register_styles.hpp"
 
 #include "lammps-fix/fix_lbm_psm.h"
+#include "lammps-fix/fix_rolling_history.h"
 #include "lammps-fix/fix_runout_guard.h"
 #include "lammps.h"
 #include "modify.h"
@@ -17,6 +18,7 @@ LAMMPS_NS::Fix* create_fix(LAMMPS_NS::LAMMPS* lmp, int narg, char** arg) {
 void register_styles(LAMMPS_NS::LAMMPS* lmp) {
   (*lmp->modify->fix_map)["runout/guard"] = &create_fix<FixRunoutGuard>;
   (*lmp->modify->fix_map)["lbm/psm"] = &create_fix<FixLbmPsm>;
+  (*lmp->modify->fix_map)["runout/rolling_history"] = &create_fix<FixRunoutRollingHistory>;
 }
 
 }  // namespace runout

@@ -13,7 +13,7 @@ class LAMMPS;
 namespace runout {
 
 /// Style names this project adds (for --help and tests).
-inline constexpr const char* kRegisteredFixStyles[] = {"runout/guard", "lbm/psm"};
+inline constexpr const char* kRegisteredFixStyles[] = {"runout/guard", "lbm/psm", "runout/rolling_history"};
 
 void register_styles(LAMMPS_NS::LAMMPS* lmp);
 

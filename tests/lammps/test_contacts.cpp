@@ -16,6 +16,7 @@
 #include "collapse/collapse_run.hpp"
 #include "collapse/lammps_session.hpp"
 #include "lammps.h"
+#include "tests/support/temp_dir.hpp"
 
 namespace runout {
 namespace {
@@ -196,6 +197,100 @@ TEST(PaperCodeCollision, RestitutionOfTheConstantDampingDependsOnSize) {
   const double zeta = dashpot_zeta(spec.walls.normal_damping, spec.walls.kn, m);
   const double tc = contact_time(spec.walls.kn, m, 1.0);
   EXPECT_NEAR(collide_wall(spec, r, 0.1, tc / 400.0).restitution, clipped_restitution_from_zeta(zeta), 0.005);
+}
+
+/// Two discs side by side in contact (overlap 1e-3 r), held in place (forces zeroed), the right one spinning:
+/// the contact's rolling (and tangential) history builds up over `steps`, then over `steps` more. Both
+/// discs share one neighbour bin, so the pair list holds the pair as (lower local index, higher). The right
+/// disc is created first (local index 0); `swap_sides` sorts the atoms by x before the second run (its
+/// setup sorts them), so that the second list holds the pair the other way round. `with_fix`: the case's
+/// pair commands as the collapse uses them (fix runout/rolling_history included); otherwise the bare pair.
+/// Returns the spins of (right, left) after both runs.
+/// `through_restart`: the second run in a new instance read from a restart written after the first (and
+/// sorting as `swap_sides` says).
+std::pair<double, double> spin_pair(bool swap_sides, bool with_fix, int steps = 400,
+                                    bool through_restart = false) {
+  const CaseSpec spec = paper_case();
+  const DemParameters dem = derive_dem(spec);
+  const double r = 1e-3;
+  LammpsSession lmp(MPI_COMM_WORLD, "");
+  lmp.commands(box_commands(-0.02, 0.02, -0.02, 0.02, dem.skin, dem.dt));
+  lmp.commands({"atom_modify sort 0 0", "neigh_modify binsize 0.05"});
+  lmp.create_discs({{r * (1.0 - 5e-4), 0.0, r}, {-r * (1.0 - 5e-4), 0.0, r}}, spec.grains.density);
+  std::vector<std::string> pair = pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg);
+  EXPECT_EQ(pair.size(), 3u) << "the case's law has rolling resistance: a third command, the fix";
+  if (!with_fix) pair.resize(2);
+  lmp.commands(pair);
+  lmp.commands({"fix hold all setforce 0 0 0", "velocity all set 0 0 0", "set atom 1 omega 0 0 20"});
+  lmp.command("run " + std::to_string(steps) + " post no");
+  if (through_restart) {
+    const testing::TempDir dir("runout-rolling");
+    const std::string restart = (dir.path() / "pair.restart").string();
+    lmp.command("write_restart " + lmp.quoted_path(restart));
+    LammpsSession next(MPI_COMM_WORLD, "");
+    next.command("read_restart " + next.quoted_path(restart));
+    next.commands(dynamics_commands(dem.skin, dem.dt, dem.rotation));
+    next.commands({"atom_modify sort 0 0", "neigh_modify binsize 0.05"});
+    next.commands(pair);
+    next.command("fix hold all setforce 0 0 0");
+    if (swap_sides) next.command("atom_modify sort 1 1e-4");
+    next.command("run " + std::to_string(steps) + " post no");
+    const GrainState s = next.gather();
+    return {s.omega[0], s.omega[1]};
+  }
+  if (swap_sides) lmp.command("atom_modify sort 1 1e-4");
+  lmp.command("run " + std::to_string(steps) + " post no");
+  const GrainState s = lmp.gather();  // by tag: 1 = right, 2 = left
+  return {s.omega[0], s.omega[1]};
+}
+
+// A defect of the packaged LAMMPS (Jan 2022): pair granular's rolling history (`rolling sds`) is negated like
+// the tangential one when a contact moves from one grain's side to the other's in the neighbour list
+// (FixNeighHistory's transfer), but the rolling displacement R_eff (omega_i - omega_j) x n_ij is the same
+// seen from either grain, so the rolling spring restarts reversed. Here the contact changes sides between
+// two runs by an atom sort: the right disc's spin at the end differs from the same two runs without the sort
+// by 6.8e-3 rad/s (of 20; round-off would be ~1e-14). In a collapse this happens at atom sorts (every setup
+// and every 1000 steps) and bin changes on one rank, and at every contact across a rank boundary and every
+// rebuild on several ranks (the 1-vs-2-rank difference of docs/fix_lbm_psm.md). When a LAMMPS without the
+// defect is packaged, this test fails and fix runout/rolling_history can go.
+TEST(RollingHistory, ThisLammpsNegatesItWhenAContactChangesSides) {
+  const auto kept = spin_pair(false, false), swapped = spin_pair(true, false);
+  std::printf("[rolling history] right disc's spin: same sides %.9g, sides swapped %.9g rad/s\n", kept.first,
+              swapped.first);
+  // Round-off would be ~1e-15 of the spin; measured 3.4e-4 of the initial 20 rad/s.
+  EXPECT_GT(std::abs(swapped.first - kept.first), 1e-6 * 20.0)
+      << "the swap no longer changes the run: LAMMPS fixed?";
+}
+
+// fix runout/rolling_history (in the case's pair commands): the same two runs give the same spins with and
+// without the sort, to round-off (1e-12 of the initial spin).
+TEST(RollingHistory, TheFixKeepsItWhenAContactChangesSides) {
+  const auto kept = spin_pair(false, true), swapped = spin_pair(true, true);
+  const double lost = std::abs(20.0 - kept.first);
+  ASSERT_GT(lost, 1e-3) << "the contact must slow the spinning disc for this test to mean anything";
+  EXPECT_NEAR(swapped.first, kept.first, 1e-12 * 20.0);
+  EXPECT_NEAR(swapped.second, kept.second, 1e-12 * 20.0);
+  // Without the sort, the fix changes nothing against the bare pair either (the i-side entries are read).
+  const auto bare = spin_pair(false, false);
+  EXPECT_NEAR(bare.first, kept.first, 1e-12 * 20.0);
+}
+
+// Through a restart (a checkpoint, or a collapse's rebuild): this LAMMPS's NEIGH_HISTORY transfers the
+// history once more when the restart is written, so the fix corrects it there too. A restart read on another
+// rank count lists contacts across the cuts the other way round: before the fix, a submerged collapse
+// resumed on 2 ranks from a 1-rank checkpoint had 6 of 308 grains off by 1.7e-8 m/s after one step, after
+// it 1e-19 (docs/fix_lbm_psm.md). Here the sort swaps the sides in the instance read from the restart.
+TEST(RollingHistory, TheFixKeepsItThroughARestart) {
+  const auto uninterrupted = spin_pair(false, true);
+  const auto kept = spin_pair(false, true, 400, true), swapped = spin_pair(true, true, 400, true);
+  EXPECT_NEAR(kept.first, uninterrupted.first, 1e-12 * 20.0);
+  EXPECT_NEAR(swapped.first, uninterrupted.first, 1e-12 * 20.0);
+  EXPECT_NEAR(swapped.second, uninterrupted.second, 1e-12 * 20.0);
+  const auto bare = spin_pair(true, false, 400, true);
+  std::printf(
+      "[rolling history] through a restart, sides swapped: right disc's spin %.9g (fix), %.9g (bare), "
+      "uninterrupted %.9g rad/s\n",
+      swapped.first, bare.first, uninterrupted.first);
 }
 
 }  // namespace
