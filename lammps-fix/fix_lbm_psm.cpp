@@ -84,9 +84,6 @@ void FixLbmPsm::decompose(lbm::SolverConfig& config) {
     fail("on several MPI ranks the lattice follows a Px x 1 x 1 processor grid only; this run's grid is " +
          std::to_string(grid[0]) + " x " + std::to_string(grid[1]) + " x " + std::to_string(grid[2]) +
          " (use `processors * 1 1`; docs/fix_lbm_psm.md)");
-  if (params_.coupling == FluidCoupling::ibb)
-    fail("coupling ibb runs on one MPI rank only (this run has " + std::to_string(comm->nprocs) +
-         "); psm runs on several");
   if (params_.xbound == FluidBound::periodic)
     fail("xbound periodic runs on one MPI rank only (this run has " + std::to_string(comm->nprocs) + ")");
   const int px = grid[0];
@@ -148,6 +145,41 @@ void FixLbmPsm::follow_cuts() {
   fresh->copy_columns_in(0, config.nx, &all[static_cast<std::size_t>(block_.col0) * per_column]);
   fresh->set_step_count(step);
   enable_coupling(*fresh);
+  if (params_.coupling == FluidCoupling::ibb) {
+    // The new block's solid nodes of the last fluid step (its next step's previous geometry, for the
+    // covered and uncovered nodes), from every rank's discs of that step: the block may hold columns that
+    // no disc of this rank's last mapping reached.
+    std::vector<double> discs;
+    for (const MappedDisc& d : mapped_)
+      discs.insert(discs.end(), {static_cast<double>(d.tag), d.cx, d.cy, d.r, d.vx, d.vy, d.omega});
+    const int n = static_cast<int>(discs.size());
+    std::vector<int> dcounts(nprocs), ddispls(nprocs);
+    MPI_Allgather(&n, 1, MPI_INT, dcounts.data(), 1, MPI_INT, world);
+    int total = 0;
+    for (int r = 0; r < nprocs; ++r) ddispls[r] = total, total += dcounts[r];
+    std::vector<double> gathered(static_cast<std::size_t>(total));
+    MPI_Allgatherv(discs.data(), n, MPI_DOUBLE, gathered.data(), dcounts.data(), ddispls.data(), MPI_DOUBLE,
+                   world);
+    // A disc near a cut was mapped on both sides (the same values): once each, in tag order.
+    std::vector<MappedDisc> all_discs;
+    for (std::size_t k = 0; k + 6 < gathered.size(); k += 7)
+      all_discs.push_back({static_cast<long>(gathered[k]), gathered[k + 1], gathered[k + 2], gathered[k + 3],
+                           gathered[k + 4], gathered[k + 5], gathered[k + 6]});
+    std::sort(all_discs.begin(), all_discs.end(),
+              [](const MappedDisc& a, const MappedDisc& b) { return a.tag < b.tag; });
+    all_discs.erase(std::unique(all_discs.begin(), all_discs.end(),
+                                [](const MappedDisc& a, const MappedDisc& b) { return a.tag == b.tag; }),
+                    all_discs.end());
+    lbm::IbbField& field = fresh->ibb();
+    field.clear();
+    const double lo = block_.col0, hi = block_.col0 + config.nx;
+    int k = 0;
+    for (const MappedDisc& d : all_discs) {
+      if (d.cx + d.r < lo || d.cx - d.r > hi) continue;
+      field.add_disc(k++, d.cx - block_.col0, d.cy, d.r, d.vx, d.vy, d.omega, d.tag);
+    }
+    fresh->map_ibb();
+  }
   solver_ = std::move(fresh);
   timers_.halo_s += since(t0);
 }
@@ -301,7 +333,7 @@ void FixLbmPsm::fluid_step() {
                        atom->omega[i][2] * u.dt()};
     mapped_.push_back(d);
     if (ibb) {
-      field->add_disc(k, d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+      field->add_disc(k, d.cx - block_.col0, d.cy, d.r, d.vx, d.vy, d.omega, ibb_key(d.tag));
     } else {
       psm->add_disc(k, d.cx - block_.col0, d.cy, d.r, d.vx, d.vy, d.omega);
     }
@@ -312,7 +344,18 @@ void FixLbmPsm::fluid_step() {
 
   // 2. The fluid step; a scan every `check` steps for the largest lattice speed (lbmcore's own check
   //    stops the run at vlimit).
-  if (decomposed_ && s.halo_edge_due()) exchange_halo(static_cast<int>(lbm::Solver::HaloPart::kEdge));
+  if (decomposed_ && ibb) {
+    // Moving discs across a cut: the refill of an uncovered edge node averages its ghost neighbour's
+    // density (all 9 populations, kWhole), and the neighbour's edge nodes read the refilled node (kEdge
+    // after the refill).
+    exchange_halo(static_cast<int>(lbm::Solver::HaloPart::kWhole));
+    t0 = Clock::now();
+    s.prepare_ibb_step();
+    timers_.fluid_s += since(t0);
+    exchange_halo(static_cast<int>(lbm::Solver::HaloPart::kEdge));
+  } else if (decomposed_ && s.halo_edge_due()) {
+    exchange_halo(static_cast<int>(lbm::Solver::HaloPart::kEdge));
+  }
   t0 = Clock::now();
   try {
     s.step();
@@ -435,7 +478,7 @@ void FixLbmPsm::exchange_halo(int part_index) {
   const auto t0 = Clock::now();
   lbm::Solver& s = *solver_;
   const auto part = static_cast<lbm::Solver::HaloPart>(part_index);
-  const auto n = static_cast<std::size_t>(s.halo_size());
+  const auto n = static_cast<std::size_t>(s.halo_size(part));
   const int neighbour[2] = {block_.left, block_.right};
   const lbm::Side side[2] = {lbm::Side::kLeft, lbm::Side::kRight};
   MPI_Request req[4];
@@ -502,7 +545,7 @@ void FixLbmPsm::gather_lattice() {
   if (comm->me != 0) return;
   if (!whole_) {
     whole_ = std::make_unique<lbm::Solver>(setup_.config);
-    whole_->enable_psm(params_.weighting);
+    enable_coupling(*whole_);
   }
   whole_->copy_columns_in(0, params_.nx, all.data());
   whole_->set_step_count(s.step_count());
@@ -511,6 +554,17 @@ void FixLbmPsm::gather_lattice() {
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
   std::sort(order.begin(), order.end(),
             [&](std::size_t a, std::size_t b) { return all_discs[7 * a] < all_discs[7 * b]; });
+  if (params_.coupling == FluidCoupling::ibb) {
+    // The covered nodes of the last step (is_covered(), the fields' solid cells), as one rank has them.
+    lbm::IbbField& field = whole_->ibb();
+    field.clear();
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const double* d = &all_discs[7 * order[k]];
+      field.add_disc(static_cast<int>(k), d[1], d[2], d[3], d[4], d[5], d[6], static_cast<long>(d[0]));
+    }
+    whole_->map_ibb();
+    return;
+  }
   lbm::PsmField& field = whole_->psm();
   field.clear();
   for (std::size_t k = 0; k < order.size(); ++k) {
@@ -629,7 +683,8 @@ void FixLbmPsm::restore(lbm::Solver&& solver, State state) {
     const MappedDisc& d = state.mapped[k];
     tag_of_particle_.push_back(d.tag);
     if (ibb) {
-      solver_->ibb().add_disc(static_cast<int>(k), d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
+      solver_->ibb().add_disc(static_cast<int>(k), d.cx - block_.col0, d.cy, d.r, d.vx, d.vy, d.omega,
+                              ibb_key(d.tag));
     } else {
       solver_->psm().add_disc(static_cast<int>(k), d.cx - block_.col0, d.cy, d.r, d.vx, d.vy, d.omega);
     }

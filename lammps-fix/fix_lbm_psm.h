@@ -134,7 +134,7 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   void fail(const std::string& message, bool this_rank_only = false);
   void fluid_step();
   /// Several ranks: this rank's columns from LAMMPS's subdomain cuts; sets config.nx and its ghost columns.
-  /// Refuses what the decomposition does not support (grid, coupling, periodic x, an empty block).
+  /// Refuses what the decomposition does not support (grid, periodic x, an empty block).
   void decompose(lbm::SolverConfig& config);
   /// LAMMPS's x cuts now, in lattice columns.
   std::vector<int> lammps_cuts() const;
@@ -146,6 +146,12 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   void exchange_halo(int part);
   /// PSM or moving interpolated bounce-back discs on s, as the keyword coupling says.
   void enable_coupling(lbm::Solver& s) const;
+  /// The key of a disc in the ibb field (IbbField::add_disc): its tag on several ranks, where the order of a
+  /// block's atoms changes whenever atoms migrate or ghosts are rebuilt, so that a refilled node takes the
+  /// velocity of the disc that covered it. One rank: none (the disc's index of the last step, as before:
+  /// its results stay bit-identical; that index names another disc after a LAMMPS atom sort, see
+  /// docs/fix_lbm_psm.md "Several MPI ranks").
+  long ibb_key(long tag) const { return decomposed_ ? tag : -1; }
 
   LbmPsmParams params_;
   LbmPsmSetup setup_;

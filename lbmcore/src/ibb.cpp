@@ -19,7 +19,8 @@ void IbbField::clear() {
   finalized_ = false;
 }
 
-void IbbField::add_disc(int particle, double cx, double cy, double r, double vx, double vy, double omega) {
+void IbbField::add_disc(int particle, double cx, double cy, double r, double vx, double vy, double omega,
+                        long key) {
   if (particle < 0)
     throw ParameterError("IbbField::add_disc: particle index " + std::to_string(particle) + " < 0");
   if (!(r > 0.0)) throw ParameterError("IbbField::add_disc: radius " + std::to_string(r) + " must be > 0");
@@ -32,6 +33,7 @@ void IbbField::add_disc(int particle, double cx, double cy, double r, double vx,
   s.vy = vy;
   s.omega = omega;
   s.r = r;
+  s.key = key;
   order_.push_back(particle);
   finalized_ = false;
 }
@@ -42,9 +44,24 @@ void IbbField::finalize(const std::vector<std::int32_t>& blocked) {
     owner_.assign(n, -1);
     previous_owner_.assign(n, -1);
   }
-  // The current geometry becomes the previous one; only the listed nodes are touched.
+  // The current geometry becomes the previous one; only the listed nodes are touched. Keyed discs: the last
+  // step's index becomes this step's index of the same key (kAbsent if it is not added this step).
+  index_of_key_.clear();
+  for (const std::int32_t p : order_) {
+    const long key = state_[static_cast<std::size_t>(p)].key;
+    if (key >= 0) index_of_key_.emplace(key, p);
+  }
+  const auto now_index = [&](std::int32_t before) {
+    const long key = static_cast<std::size_t>(before) < keys_.size() ? keys_[before] : -1;
+    if (key < 0) return before;
+    const auto it = index_of_key_.find(key);
+    return it == index_of_key_.end() ? kAbsent : it->second;
+  };
   for (std::uint32_t idx : previous_solid_nodes_) previous_owner_[idx] = -1;
-  for (std::uint32_t idx : solid_nodes_) previous_owner_[idx] = owner_[idx], owner_[idx] = -1;
+  for (std::uint32_t idx : solid_nodes_) previous_owner_[idx] = now_index(owner_[idx]), owner_[idx] = -1;
+  keys_.assign(state_.size(), -1);
+  for (const std::int32_t p : order_)
+    keys_[static_cast<std::size_t>(p)] = state_[static_cast<std::size_t>(p)].key;
   previous_solid_nodes_.swap(solid_nodes_);
   solid_nodes_.clear();
   links_.clear();

@@ -251,6 +251,17 @@ IbbField& Solver::enable_ibb() {
 
 void Solver::map_ibb() { ibb().finalize(solid_); }
 
+void Solver::prepare_ibb_step() {
+  ibb();  // throws unless enabled
+  if (ibb_prepared_) return;
+  if (single_) {
+    ibb_prepare(g_[cur_].data());
+  } else {
+    ibb_prepare(f_[cur_].data());
+  }
+  ibb_prepared_ = true;
+}
+
 IbbField& Solver::ibb() {
   if (!ibb_) throw ParameterError("moving interpolated bounce-back is not enabled (call Solver::enable_ibb)");
   return *ibb_;
@@ -921,17 +932,29 @@ Side opposite(Side s) { return s == Side::kLeft ? Side::kRight : Side::kLeft; }
 
 }  // namespace
 
+int Solver::halo_part_slots(Side ghost_side, HaloPart part, int* slots) const {
+  if (part != HaloPart::kWhole) {
+    halo_slots(ghost_side, part, slots);
+    return 3;
+  }
+  // Two grids: array q holds f*_q of the cell (the in-place layouts store a cell's values elsewhere).
+  if (in_place_)
+    throw ParameterError("the whole-column halo (HaloPart::kWhole) needs the two-grid streaming");
+  for (int q = 0; q < kQ; ++q) slots[q] = q;
+  return kQ;
+}
+
 void Solver::pack_halo(Side side, HaloPart part, double* out) const {
   const int s = static_cast<int>(side);
   if (s > 1 || !cfg_.ghost_column[s])
     throw ParameterError(std::string("pack_halo: the ") + side_name(side) + " side has no ghost column");
   const int ghost = side == Side::kLeft ? 0 : cfg_.nx - 1;
   const int col = part == HaloPart::kPushed ? ghost : (side == Side::kLeft ? 1 : cfg_.nx - 2);
-  int slots[3];
-  halo_slots(opposite(side), part, slots);
+  int slots[kQ];
+  const int nslots = halo_part_slots(opposite(side), part, slots);
   std::size_t k = 0;
-  for (int q : slots)
-    for (int j = 0; j < cfg_.ny; ++j) {
+  for (int s_ = 0; s_ < nslots; ++s_)
+    for (int j = 0, q = slots[s_]; j < cfg_.ny; ++j) {
       const std::size_t pos = pop(q, index(col, j));
       out[k++] = single_ ? static_cast<double>(g_[cur_][pos]) : f_[cur_][pos];
     }
@@ -942,9 +965,9 @@ void Solver::unpack_halo(Side side, HaloPart part, const double* in) {
   if (s > 1 || !cfg_.ghost_column[s])
     throw ParameterError(std::string("unpack_halo: the ") + side_name(side) + " side has no ghost column");
   const int ghost = side == Side::kLeft ? 0 : cfg_.nx - 1;
-  const int col = part == HaloPart::kEdge ? ghost : (side == Side::kLeft ? 1 : cfg_.nx - 2);
-  int slots[3];
-  halo_slots(side, part, slots);
+  const int col = part == HaloPart::kPushed ? (side == Side::kLeft ? 1 : cfg_.nx - 2) : ghost;
+  int slots[kQ];
+  const int nslots = halo_part_slots(side, part, slots);
   // A pushed diagonal population of the bottom or top row whose sender row j - c_qy lies beyond a wall (or a
   // Zou-He row's placeholder) was never pushed: this block's own bounce-back of that row is stored in the
   // slot instead (pushed_slot()); periodic and free-slip sides do push into it.
@@ -955,8 +978,8 @@ void Solver::unpack_halo(Side side, HaloPart part, const double* in) {
     return t != BoundaryType::kPeriodic && t != BoundaryType::kFreeSlip;
   };
   std::size_t k = 0;
-  for (int q : slots)
-    for (int j = 0; j < cfg_.ny; ++j, ++k) {
+  for (int s_ = 0; s_ < nslots; ++s_)
+    for (int j = 0, q = slots[s_]; j < cfg_.ny; ++j, ++k) {
       if (part == HaloPart::kPushed && pushed_from_beyond_wall(q, j)) continue;
       const std::size_t pos = pop(q, index(col, j));
       if (single_) {
@@ -1025,9 +1048,16 @@ void Solver::ibb_prepare(T* src) {
   const int nx = cfg_.nx, ny = cfg_.ny;
   const bool px = cfg_.boundary[0].type == BoundaryType::kPeriodic;
   const bool py = cfg_.boundary[2].type == BoundaryType::kPeriodic;
+  // A decomposed lattice's block: its ghost columns' nodes are the neighbour's, which covers, refills and
+  // recomputes them (ghost_node(): skipped here and in ibb_kernel()); the ghost holds their populations for
+  // the block's own nodes to read (halo kWhole before this, kEdge after it).
+  const bool ghosts = cfg_.ghost_column[0] || cfg_.ghost_column[1];
+  const auto ghost_node = [&](std::size_t idx) {
+    return ghosts && is_ghost_column(static_cast<int>(idx % static_cast<std::size_t>(cfg_.nx)));
+  };
   // Nodes covered this step leave the fluid with their post-collision momentum.
   for (const std::uint32_t idx : field.solid_nodes()) {
-    if (field.previous_owner(idx) >= 0) continue;
+    if (field.previous_owner(idx) >= 0 || ghost_node(idx)) continue;
     for (int q = 1; q < kQ; ++q) {
       const double v = load_pop(src, q, pop(q, idx));
       ex.covered[0] += v * kCx[q];
@@ -1038,7 +1068,7 @@ void Solver::ibb_prepare(T* src) {
   // Nodes uncovered this step: equilibrium at the disc's rigid-body velocity at the node and the mean density
   // of the neighbours that were fluid last step (ibb.hpp).
   for (const std::uint32_t idx : field.previous_solid_nodes()) {
-    if (field.owner(idx) >= 0 || solid_[idx] >= 0) continue;
+    if (field.owner(idx) >= 0 || solid_[idx] >= 0 || ghost_node(idx)) continue;
     const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
     double rho_sum = 0.0;
     int count = 0;
@@ -1086,6 +1116,8 @@ void Solver::ibb_kernel(const Op& op, const T* src, T* dst) {
   for (std::size_t k = 0; k < nodes.size(); ++k) {
     const std::size_t idx = nodes[k];
     const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
+    // A ghost node's links are the neighbour block's (their momentum exchange is counted once, there).
+    if (is_ghost_column(i)) continue;
     double f[kQ];
     gather(src, i, j, f, nullptr, kSameSlot);  // fixed obstacles and sides as usual; cut links replaced below
     double rho = 0.0;
@@ -1136,6 +1168,7 @@ void Solver::ibb_kernel(const Op& op, const T* src, T* dst) {
   // Covered nodes: equilibrium at rho = 1 and the rigid-body velocity, so that they stay finite.
   for (const std::uint32_t idx : field.solid_nodes()) {
     const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
+    if (is_ghost_column(i)) continue;  // the neighbour's: its halo brings the reset values
     double rx, ry, ux, uy;
     field.arm(field.owner(idx), i + 0.5, j + 0.5, rx, ry);
     field.rigid_velocity(field.owner(idx), rx, ry, ux, uy);
@@ -1162,7 +1195,8 @@ void Solver::step_with_storage(const Op& op, T* src, T* dst) {
     }
   }
   const bool nt = nontemporal_ && !in_place_;
-  if (ibb_) ibb_prepare(src);  // two grids only (enable_ibb)
+  if (ibb_ && !ibb_prepared_) ibb_prepare(src);  // two grids only (enable_ibb)
+  ibb_prepared_ = false;
   if (!cell_fx_.empty()) {
     bulk_kernel<Op, true, true>(op, src, dst, rd, wr, nt);
   } else if (cfg_.force_x != 0.0 || cfg_.force_y != 0.0) {

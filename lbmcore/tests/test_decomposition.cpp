@@ -161,5 +161,148 @@ INSTANTIATE_TEST_SUITE_P(
                                                                  : "FreeSlipY");
     });
 
+// Moving discs by interpolated bounce-back (ibb.hpp) on blocks: one disc crossing both cuts while it moves
+// and spins, one resting 0.3 cells above the bottom wall across the cut at 27 (the narrow-gap rule: the node
+// beyond the wall is not fluid) and drifting. Per step the halo carries all 9 populations of the edge
+// columns (kWhole) before prepare_ibb_step() and the crossing 3 (kEdge) after it, as fix lbm/psm does. The
+// blocks add their discs in the reverse order on every other step (the order of a rank's atoms changes as
+// they migrate): the keys keep each refill on its own disc. Every owned population, each disc's load and
+// the momentum bookkeeping (links, covered and refilled nodes) summed over the blocks must be the undivided
+// lattice's.
+TEST(IbbDecomposition, BlocksMatchTheUndividedLattice) {
+  SolverConfig cfg = base_config(Case{Streaming::kTwoGrid, Precision::kFloat64, BoundaryType::kWall});
+  cfg.per_cell_force = false;
+  Solver whole(cfg);
+  whole.init_equilibrium(start);
+  const std::vector<int> cuts = {0, 25, 27, 61};
+  const int nb = static_cast<int>(cuts.size()) - 1;
+  std::vector<std::unique_ptr<Solver>> blocks;
+  std::vector<int> first_local;
+  for (int b = 0; b < nb; ++b) {
+    SolverConfig bc = cfg;
+    bc.ghost_column = {b > 0, b < nb - 1};
+    bc.nx = cuts[b + 1] - cuts[b] + (b > 0) + (b < nb - 1);
+    const int off = cuts[b] - (b > 0 ? 1 : 0);
+    first_local.push_back(off);
+    auto s = std::make_unique<Solver>(bc);
+    s->init_equilibrium([&](int i, int j) { return start(i + off, j); });
+    blocks.push_back(std::move(s));
+  }
+  whole.enable_ibb();
+  for (auto& s : blocks) s->enable_ibb();
+  struct Disc {
+    long key;
+    double cx, cy, r, vx, vy, omega;
+  };
+  const auto discs_at = [](long step) {
+    const double t = static_cast<double>(step);
+    return std::vector<Disc>{{7, 21.3 + 0.1 * t, 11.2, 4.6, 0.1, 0.0, 0.004},
+                             {3, 27.4 + 0.02 * t, 3.3, 3.0, 0.02, 0.0, -0.003}};
+  };
+  std::vector<double> buf(static_cast<std::size_t>(blocks[0]->halo_size(Solver::HaloPart::kWhole)));
+  const auto exchange = [&](Solver::HaloPart part) {
+    for (int b = 0; b + 1 < nb; ++b) {
+      blocks[b]->pack_halo(Side::kRight, part, buf.data());
+      blocks[b + 1]->unpack_halo(Side::kLeft, part, buf.data());
+      blocks[b + 1]->pack_halo(Side::kLeft, part, buf.data());
+      blocks[b]->unpack_halo(Side::kRight, part, buf.data());
+    }
+  };
+  double worst_load = 0.0, worst_exchange = 0.0;
+  long whole_refilled = 0, whole_covered = 0, cut_refills = 0;
+  constexpr long kSteps = 60;
+  for (long step = 0; step < kSteps; ++step) {
+    const std::vector<Disc> discs = discs_at(step);
+    whole.ibb().clear();
+    for (std::size_t k = 0; k < discs.size(); ++k) {
+      const Disc& d = discs[k];
+      whole.ibb().add_disc(static_cast<int>(k), d.cx, d.cy, d.r, d.vx, d.vy, d.omega, d.key);
+    }
+    // Each block: the discs that reach its columns (ghosts included), reversed every other step.
+    std::vector<std::vector<long>> keys_of_index(nb);
+    for (int b = 0; b < nb; ++b) {
+      IbbField& field = blocks[b]->ibb();
+      field.clear();
+      const double lo = first_local[b], hi = first_local[b] + blocks[b]->nx();
+      for (std::size_t n = 0; n < discs.size(); ++n) {
+        const Disc& d = discs[step % 2 ? discs.size() - 1 - n : n];
+        if (d.cx + d.r < lo || d.cx - d.r > hi) continue;
+        field.add_disc(static_cast<int>(keys_of_index[b].size()), d.cx - lo, d.cy, d.r, d.vx, d.vy, d.omega,
+                       d.key);
+        keys_of_index[b].push_back(d.key);
+      }
+    }
+    whole.step();
+    exchange(Solver::HaloPart::kWhole);
+    for (auto& s : blocks) s->prepare_ibb_step();
+    exchange(Solver::HaloPart::kEdge);
+    for (auto& s : blocks) s->step();
+    // Loads by key, summed over the blocks; the bookkeeping summed.
+    for (std::size_t k = 0; k < discs.size(); ++k) {
+      ParticleLoad sum;
+      for (int b = 0; b < nb; ++b)
+        for (std::size_t n = 0; n < keys_of_index[b].size(); ++n)
+          if (keys_of_index[b][n] == discs[k].key) {
+            const ParticleLoad& l = blocks[b]->ibb().loads()[n];
+            sum.fx += l.fx, sum.fy += l.fy, sum.torque += l.torque;
+          }
+      const ParticleLoad& w = whole.ibb().loads()[k];
+      worst_load = std::max(
+          {worst_load, std::abs(sum.fx - w.fx), std::abs(sum.fy - w.fy), std::abs(sum.torque - w.torque)});
+    }
+    IbbField::Exchange sum;
+    for (auto& s : blocks) {
+      const IbbField::Exchange& e = s->ibb().exchange();
+      for (int d = 0; d < 2; ++d) {
+        sum.link[d] += e.link[d];
+        sum.covered[d] += e.covered[d];
+        sum.refilled[d] += e.refilled[d];
+      }
+      sum.covered_nodes += e.covered_nodes;
+      sum.refilled_nodes += e.refilled_nodes;
+    }
+    const IbbField::Exchange& w = whole.ibb().exchange();
+    EXPECT_EQ(sum.covered_nodes, w.covered_nodes) << "step " << step;
+    EXPECT_EQ(sum.refilled_nodes, w.refilled_nodes) << "step " << step;
+    for (int d = 0; d < 2; ++d)
+      worst_exchange =
+          std::max({worst_exchange, std::abs(sum.link[d] - w.link[d]),
+                    std::abs(sum.covered[d] - w.covered[d]), std::abs(sum.refilled[d] - w.refilled[d])});
+    whole_refilled += w.refilled_nodes;
+    whole_covered += w.covered_nodes;
+    // Refills next to a cut (an edge column of a block), where the ghost's density enters.
+    for (std::uint32_t idx : whole.ibb().previous_solid_nodes()) {
+      const int i = static_cast<int>(idx % static_cast<std::uint32_t>(whole.nx()));
+      if (whole.ibb().owner(idx) < 0 && (i == 24 || i == 25 || i == 26 || i == 27)) ++cut_refills;
+    }
+  }
+  double worst = 0.0;
+  long differing = 0;
+  for (int b = 0; b < nb; ++b) {
+    const Solver& s = *blocks[b];
+    for (int j = 0; j < s.ny(); ++j)
+      for (int i = 0; i < s.nx(); ++i) {
+        if (s.is_ghost_column(i)) continue;
+        for (int q = 0; q < 9; ++q) {
+          const double a = s.population(q, i, j), e = whole.population(q, i + first_local[b], j);
+          worst = std::max(worst, std::abs(a - e));
+          differing += a != e;
+        }
+      }
+  }
+  EXPECT_GT(whole_refilled, 0);
+  EXPECT_GT(whole_covered, 0);
+  EXPECT_GT(cut_refills, 0) << "no node next to a cut was uncovered";
+  // Round-off only: the blocks' lever arms to a wall point x_f + q c_p are summed from local coordinates
+  // (another rounding of the same number), and the loads in another order; 1e-15 per step at most.
+  EXPECT_LE(worst, 1e-13) << differing << " populations differ";
+  EXPECT_LE(worst_load, 1e-12);
+  EXPECT_LE(worst_exchange, 1e-12);
+  std::printf(
+      "ibb blocks: max |f_block - f_whole| = %.3g (%ld populations differ), load %.3g, bookkeeping %.3g; %ld "
+      "refills (%ld next to a cut), %ld covered\n",
+      worst, differing, worst_load, worst_exchange, whole_refilled, cut_refills, whole_covered);
+}
+
 }  // namespace
 }  // namespace runout::lbm

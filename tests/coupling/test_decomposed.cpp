@@ -1,9 +1,9 @@
-// fix lbm/psm on several MPI ranks (issue 17): run under mpirun with 2 or 4 ranks (ctest does), the same
-// scene decomposed over MPI_COMM_WORLD and whole on rank 0 alone (MPI_COMM_SELF). The lattice update is the
-// same arithmetic per cell, the loads of a disc on two ranks the same terms summed in another order: the
-// two runs agree to round-off, step by step (the total momentum of fluid, grains and the impulse the
-// coupling still owes) and at the end (every population, every grain), across a `balance` halfway that
-// moves the cuts.
+// fix lbm/psm on several MPI ranks (issue 17), both couplings (psm, ibb): run under mpirun with 2 or 4 ranks
+// (ctest does), the same scene decomposed over MPI_COMM_WORLD and whole on rank 0 alone (MPI_COMM_SELF). The
+// lattice update is the same arithmetic per cell, the loads of a disc on two ranks the same terms summed in
+// another order: the two runs agree to round-off, step by step (the total momentum of fluid, grains and the
+// impulse the coupling still owes) and at the end (every population, every grain), across a `balance` halfway
+// that moves the cuts.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -41,20 +41,18 @@ testing::SceneSpec scene_spec() {
   return s;
 }
 
-TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
+// Runs the scene decomposed and whole (rank 0) for 120 fluid steps with a `balance` halfway and asserts the
+// round-off agreement below; prepare sets the grains' velocities (and anything else) in both.
+void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testing::CoupledScene&),
+                             const char* what) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  const testing::SceneSpec s = scene_spec();
   testing::CoupledScene split(s);
   std::unique_ptr<testing::CoupledScene> whole;
   if (rank == 0) whole = std::make_unique<testing::CoupledScene>(s, MPI_COMM_SELF);
-  const auto set_velocities = [](testing::CoupledScene& sc) {
-    sc.lmp().command("velocity all set 0.015 -0.005 0");  // lattice velocity 0.05: across a cut in ~20 steps
-    sc.lmp().command("set atom 2 omega 0 0 40");
-  };
-  set_velocities(split);
-  if (whole) set_velocities(*whole);
+  prepare(split);
+  if (whole) prepare(*whole);
   EXPECT_EQ(split.fix().decomposed(), ranks > 1);
   split.run(0);
   if (whole) whole->run(0);
@@ -107,15 +105,46 @@ TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
   }
   // Round-off: 4e-16 per step in the lbmcore block test (vector against scalar FMA contraction at the
   // cuts); measured here 3e-15 (momentum), 1e-15 (grain velocity), 2e-18 m, 6e-16 (populations) at 2 and 4
-  // ranks after 120 coupled steps. The bounds leave a factor ~100 for another CPU's contraction choices.
+  // ranks after 120 coupled steps (ibb: 3.6e-15, 3.5e-15, 3.5e-18 m, 6e-16; its lever arms to the wall points
+  // are also rounded from the block's coordinates). The bounds leave a factor ~100 for another CPU's
+  // contraction choices.
   EXPECT_LT(worst_momentum / scale, 1e-12);
   EXPECT_LT(worst_v / vscale, 1e-12);
   EXPECT_LT(worst_x, 1e-15);  // [m], a grain is 6e-4 across
   EXPECT_LT(worst_f, 1e-13);
   std::printf(
-      "%d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position %.3g m, "
-      "population %.3g\n",
-      ranks, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+      "%s, %d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position "
+      "%.3g m, population %.3g\n",
+      what, ranks, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+}
+
+void set_velocities(testing::CoupledScene& sc) {
+  sc.lmp().command("velocity all set 0.015 -0.005 0");  // lattice velocity 0.05: across a cut in ~20 steps
+  sc.lmp().command("set atom 2 omega 0 0 40");
+}
+
+TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
+  expect_matches_one_rank(scene_spec(), set_velocities, "psm");
+}
+
+// The authors' coupling (interpolated bounce-back, hydrodynamic radius 0.85, ibb.hpp) across the cuts: the
+// same discs, and one more sliding along the base across the cut at column 48 (2 and 4 ranks) with its
+// hydrodynamic surface 0.6 cells above the wall, where the narrow-gap rule holds the links under it (its
+// vertical force is cancelled: no contacts here). What crosses a cut besides psm's halo: the edge column's
+// 9 populations before the refill of the uncovered nodes (their neighbours' density), the 3 crossing ones
+// after it, and the discs on the ghost columns.
+TEST(Decomposed, IbbMatchesOneRankStepByStepAndAtTheEnd) {
+  testing::SceneSpec s = scene_spec();
+  s.extra_fix_words = "coupling ibb hradius 0.85";
+  s.discs.push_back({46e-4, 4e-4, 4e-4});
+  expect_matches_one_rank(
+      s,
+      [](testing::CoupledScene& sc) {
+        set_velocities(sc);
+        sc.lmp().commands(
+            {"group base id 6", "velocity base set 0.015 0 0", "fix slide base setforce NULL 0 NULL"});
+      },
+      "ibb");
 }
 
 // A run restored between two fluid steps (a checkpoint's lattice and state, as the collapse does at its
@@ -124,15 +153,10 @@ TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
 // checkpoint does; the decomposed fix takes its block and the loads still to be applied. Before the fix in
 // restore(), the setup's post_neighbor zeroed every stored load on several ranks (the grains went without
 // their hydrodynamic load for the rest of the fluid interval: here 3 of 5 DEM steps).
-TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
+void expect_restore_continues(const testing::SceneSpec& s, const char* what) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  const testing::SceneSpec s = scene_spec();
-  const auto set_velocities = [](testing::CoupledScene& sc) {
-    sc.lmp().command("velocity all set 0.015 -0.005 0");
-    sc.lmp().command("set atom 2 omega 0 0 40");
-  };
   testing::CoupledScene whole(s, MPI_COMM_SELF);  // on every rank: the saved run
   set_velocities(whole);
   whole.run(0);
@@ -181,8 +205,20 @@ TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
   // steps the grains' velocities were off by 6e-3 relative (measured at 2 ranks).
   EXPECT_LT(worst_v / vscale, 1e-12);
   EXPECT_LT(worst_f, 1e-13);
-  std::printf("restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n", ranks,
-              worst_v / vscale, worst_f);
+  std::printf("%s, restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n",
+              what, ranks, worst_v / vscale, worst_f);
+}
+
+TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
+  expect_restore_continues(scene_spec(), "psm");
+}
+
+// ibb: the restored blocks rebuild the saved step's solid nodes from the saved discs (keyed by tag), so that
+// the first step after the restore covers and refills as the uninterrupted run does.
+TEST(Decomposed, IbbRestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
+  testing::SceneSpec s = scene_spec();
+  s.extra_fix_words = "coupling ibb hradius 0.85";
+  expect_restore_continues(s, "ibb");
 }
 
 }  // namespace

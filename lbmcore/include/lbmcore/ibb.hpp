@@ -35,10 +35,17 @@
 // disc, and the neighbours' density keeps the pressure continuous. Covered nodes are reset every step to the
 // equilibrium at rho = 1 and their rigid-body velocity (as the authors do), so that they stay finite; no
 // fluid node reads them.
+//
+// A disc may be added with a key that names it across steps (fix lbm/psm: the atom's tag). The previous
+// owner of a node is then this step's index of the same disc, whatever order the discs were added in: a
+// decomposed lattice's blocks add their discs in the order of their owned and ghost atoms, which changes
+// whenever LAMMPS moves or sorts atoms, and the refill must take the velocity of the disc that covered the
+// node. Without keys the index of the previous step is taken as it is.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "lbmcore/psm.hpp"  // ParticleLoad
@@ -69,8 +76,10 @@ class IbbField {
   void clear();
   /// Adds a disc of radius r (already multiplied by the hydrodynamic radius factor) centred at (cx, cy),
   /// moving with (vx, vy) and angular velocity omega. particle is a dense index >= 0 chosen by the caller.
-  /// Where discs overlap, a node belongs to the disc added first.
-  void add_disc(int particle, double cx, double cy, double r, double vx, double vy, double omega);
+  /// Where discs overlap, a node belongs to the disc added first. key >= 0 names the disc across steps
+  /// (previous_owner()); -1: none.
+  void add_disc(int particle, double cx, double cy, double r, double vx, double vy, double omega,
+                long key = -1);
   /// Builds this step's solid nodes and cut links from the discs added since clear(); `blocked` (nx * ny,
   /// >= 0 where a fixed obstacle lies) excludes fixed solids. Remembers the previous solid nodes for the
   /// refill. Called by Solver::step().
@@ -79,8 +88,10 @@ class IbbField {
 
   /// Owning particle of a grid node this step, or -1 (fluid).
   std::int32_t owner(std::size_t idx) const { return owner_.empty() ? -1 : owner_[idx]; }
-  /// Owner of the node in the previous step (-1: fluid then).
+  /// Owner of the node in the previous step (-1: fluid then): this step's index of that disc where both
+  /// steps gave keys, kAbsent where that disc is not among this step's.
   std::int32_t previous_owner(std::size_t idx) const { return previous_owner_[idx]; }
+  static constexpr std::int32_t kAbsent = 0x7fffffff;
   const std::vector<std::uint32_t>& solid_nodes() const { return solid_nodes_; }
   const std::vector<std::uint32_t>& previous_solid_nodes() const { return previous_solid_nodes_; }
   /// Cut links grouped by fluid node (in direction order within a node); boundary_nodes()[k] owns links
@@ -111,6 +122,7 @@ class IbbField {
  private:
   struct Particle : RigidDisc {
     double r = 0.0;  // covered radius (cells)
+    long key = -1;
   };
   int nx_, ny_;
   bool periodic_x_, periodic_y_;
@@ -123,6 +135,8 @@ class IbbField {
   std::vector<std::uint32_t> boundary_nodes_, link_start_;
   std::vector<std::uint32_t> stamp_;  // nx * ny: == epoch_ where finalize() visited the node this step
   std::uint32_t epoch_ = 0;
+  std::vector<long> keys_;  // keys by index of the last finalize() (-1: none)
+  std::unordered_map<long, std::int32_t> index_of_key_;
   std::vector<ParticleLoad> loads_;
   Exchange exchange_;
 };

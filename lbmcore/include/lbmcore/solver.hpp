@@ -96,6 +96,11 @@ class Solver {
   /// Builds the moving discs' solid nodes from the discs in the field now, without a step: after a restore,
   /// so that the next step sees the saved step's geometry as the previous one (its refill as uninterrupted).
   void map_ibb();
+  /// The first part of the next step() with moving discs, on its own: this step's solid nodes and cut
+  /// links from the discs in the field, the covered nodes' momentum and the refill of the uncovered ones.
+  /// A decomposed lattice's block calls it between the kWhole and the kEdge halo (the refill reads the
+  /// ghost's density, the neighbour's edge cells read the refilled nodes); step() then goes on from it.
+  void prepare_ibb_step();
   /// True where a fixed obstacle or (this step) a moving disc covers the node.
   bool is_covered(int i, int j) const { return excluded(index(i, j)); }
 
@@ -132,18 +137,24 @@ class Solver {
   ///   kPushed: after an in-place streaming step (halo_return_due()), what this block's edge cells pushed
   ///            into the ghost column, given back to the neighbour's edge column (where its next local step
   ///            reads it).
-  /// Each is halo_size() doubles (the 3 directions crossing the side, per row), the stored bits exactly.
-  enum class HaloPart { kEdge, kPushed };
-  int halo_size() const { return 3 * cfg_.ny; }
+  ///   kWhole:  moving discs (ibb, two grids): before prepare_ibb_step(), all 9 populations of the edge
+  ///            column into the neighbour's ghost, so that the refill of an uncovered node next to the cut
+  ///            averages the ghost's density as one undivided lattice does (kEdge follows the refill).
+  /// Each is halo_size(part) doubles (kEdge, kPushed: the 3 directions crossing the side, per row; kWhole:
+  /// 9 per row), the stored bits exactly.
+  enum class HaloPart { kEdge, kPushed, kWhole };
+  int halo_size(HaloPart part = HaloPart::kEdge) const {
+    return (part == HaloPart::kWhole ? 9 : 3) * cfg_.ny;
+  }
   /// kEdge is due before every two-grid step and before every in-place streaming step (a local step reads
   /// only its own cell); kPushed after every in-place streaming step.
   bool halo_edge_due() const { return !in_place_ || phase_ == 0; }
   bool halo_return_due() const { return in_place_ && phase_ == 1; }
-  /// side: left or right, a side with a ghost column. kEdge packs the owned edge column next to that
-  /// side's ghost, kPushed the ghost column itself.
+  /// side: left or right, a side with a ghost column. kEdge and kWhole pack the owned edge column next to
+  /// that side's ghost, kPushed the ghost column itself.
   void pack_halo(Side side, HaloPart part, double* out) const;
-  /// Unpacks what the neighbour on `side` packed on its opposite side: kEdge into this ghost column,
-  /// kPushed into the edge column next to it.
+  /// Unpacks what the neighbour on `side` packed on its opposite side: kEdge and kWhole into this ghost
+  /// column, kPushed into the edge column next to it.
   void unpack_halo(Side side, HaloPart part, const double* in);
   /// True for a ghost column.
   bool is_ghost_column(int i) const {
@@ -271,6 +282,8 @@ class Solver {
   /// The three population arrays whose values cross `side` in a halo part (see HaloPart), for the ghost
   /// column on `ghost_side` of the receiving block.
   void halo_slots(Side ghost_side, HaloPart part, int* slots) const;
+  /// The arrays of a halo part (kWhole: all 9), their count returned.
+  int halo_part_slots(Side ghost_side, HaloPart part, int* slots) const;
   /// zou_he() on the Zou-He node rows and columns (a no-op elsewhere).
   void apply_zou_he(int i, int j, double* f) const;
   /// Collides one boundary-aware cell: PSM where covered (entry = its PsmField::cell_entry, >= 0; its load
@@ -304,6 +317,7 @@ class Solver {
   std::vector<double> obstacle_force_next_;  // in place: the next step's, from this streaming step's push
   std::unique_ptr<PsmField> psm_;
   std::unique_ptr<IbbField> ibb_;
+  bool ibb_prepared_ = false;  // prepare_ibb_step() ran for the coming step
   // Fraction q in (0, 1] of the link from a fluid cell (key idx * 9 + p, p pointing into the obstacle) to the
   // wall, for interpolated bounce-back. Sparse: only cut links of curved obstacles.
   std::unordered_map<std::size_t, double> link_q_;
