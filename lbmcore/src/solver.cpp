@@ -953,8 +953,8 @@ void Solver::pack_halo(Side side, HaloPart part, double* out) const {
   int slots[kQ];
   const int nslots = halo_part_slots(opposite(side), part, slots);
   std::size_t k = 0;
-  for (int s_ = 0; s_ < nslots; ++s_)
-    for (int j = 0, q = slots[s_]; j < cfg_.ny; ++j) {
+  for (int slot = 0; slot < nslots; ++slot)
+    for (int j = 0, q = slots[slot]; j < cfg_.ny; ++j) {
       const std::size_t pos = pop(q, index(col, j));
       out[k++] = single_ ? static_cast<double>(g_[cur_][pos]) : f_[cur_][pos];
     }
@@ -978,8 +978,8 @@ void Solver::unpack_halo(Side side, HaloPart part, const double* in) {
     return t != BoundaryType::kPeriodic && t != BoundaryType::kFreeSlip;
   };
   std::size_t k = 0;
-  for (int s_ = 0; s_ < nslots; ++s_)
-    for (int j = 0, q = slots[s_]; j < cfg_.ny; ++j, ++k) {
+  for (int slot = 0; slot < nslots; ++slot)
+    for (int j = 0, q = slots[slot]; j < cfg_.ny; ++j, ++k) {
       if (part == HaloPart::kPushed && pushed_from_beyond_wall(q, j)) continue;
       const std::size_t pos = pop(q, index(col, j));
       if (single_) {
@@ -1049,12 +1049,9 @@ void Solver::ibb_prepare(T* src) {
   const bool px = cfg_.boundary[0].type == BoundaryType::kPeriodic;
   const bool py = cfg_.boundary[2].type == BoundaryType::kPeriodic;
   // A decomposed lattice's block: its ghost columns' nodes are the neighbour's, which covers, refills and
-  // recomputes them (ghost_node(): skipped here and in ibb_kernel()); the ghost holds their populations for
-  // the block's own nodes to read (halo kWhole before this, kEdge after it).
-  const bool ghosts = cfg_.ghost_column[0] || cfg_.ghost_column[1];
-  const auto ghost_node = [&](std::size_t idx) {
-    return ghosts && is_ghost_column(static_cast<int>(idx % static_cast<std::size_t>(cfg_.nx)));
-  };
+  // recomputes them (skipped here and in ibb_kernel()); the ghost holds their populations for the block's
+  // own nodes to read (halo kWhole before this, kEdge after it).
+  const auto ghost_node = [&](std::size_t idx) { return is_ghost_column(static_cast<int>(idx % nx)); };
   // Nodes covered this step leave the fluid with their post-collision momentum.
   for (const std::uint32_t idx : field.solid_nodes()) {
     if (field.previous_owner(idx) >= 0 || ghost_node(idx)) continue;
