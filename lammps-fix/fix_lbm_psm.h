@@ -146,12 +146,10 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   void exchange_halo(int part);
   /// PSM or moving interpolated bounce-back discs on s, as the keyword coupling says.
   void enable_coupling(lbm::Solver& s) const;
-  /// The key of a disc in the ibb field (IbbField::add_disc): its tag on several ranks, where the order of a
-  /// block's atoms changes whenever atoms migrate or ghosts are rebuilt, so that a refilled node takes the
-  /// velocity of the disc that covered it. One rank: none (the disc's index of the last step, as before:
-  /// its results stay bit-identical; that index names another disc after a LAMMPS atom sort, see
-  /// docs/fix_lbm_psm.md "Several MPI ranks").
-  long ibb_key(long tag) const { return decomposed_ ? tag : -1; }
+  /// The key of a disc in the ibb field (IbbField::add_disc): its tag, so that a refilled node takes the
+  /// velocity of the disc that covered it whatever order the atoms come in (on several ranks it changes
+  /// whenever atoms migrate or ghosts are rebuilt, on any rank count at every LAMMPS atom sort).
+  static long ibb_key(long tag) { return tag; }
 
   LbmPsmParams params_;
   LbmPsmSetup setup_;
