@@ -45,6 +45,7 @@ struct SimulateOptions {
   bool dump = false;
   bool quiet = false;
   bool resume = false;
+  bool other_ranks = false;  // --resume: accept a checkpoint of another rank or thread count
   bool force = false;
 };
 
@@ -122,7 +123,7 @@ CaseSpec check_simulate_input(const SimulateOptions& o, int ranks, nlohmann::jso
     // (or with an incomplete one) the run starts from the beginning.
     checkpoint = find_checkpoint(out, &no_checkpoint);
     if (checkpoint) {
-      const std::string mismatch = checkpoint_mismatch(*checkpoint, identity);
+      const std::string mismatch = checkpoint_mismatch(*checkpoint, identity, o.other_ranks);
       if (!mismatch.empty()) throw InputError("--resume", "\"" + o.out_dir + "\"", mismatch);
     }
   }
@@ -210,7 +211,7 @@ int simulate(const SimulateOptions& o) {
     options.provenance = &provenance;
     options.identity = identity;
     options.resume = checkpoint ? &*checkpoint : nullptr;
-    if (options.resume && !o.quiet)
+    if (options.resume && !o.quiet && rank == 0)
       std::cerr << "runout: resuming from " << checkpoint->dir.string() << " at t = " << checkpoint->t_tau_c
                 << " tau_c\n";
     const nlohmann::json metrics = run_collapse(spec, options);
@@ -265,6 +266,12 @@ Command add_simulate(CLI::App& app) {
       "--resume", o->resume,
       "continue from OUT/checkpoint (output.checkpoint_interval_tau_c) when it is there and belongs to "
       "this case and code (else exit 2); without one, start from the beginning");
+  sim->add_flag("--other-ranks", o->other_ranks,
+                "with --resume, a submerged run: continue a checkpoint written on another MPI rank count or "
+                "OpenMP thread count (the checkpoint holds the whole state in one rank's format; the "
+                "continuation sums forces in another order, so it is not bit-identical to an uninterrupted "
+                "run on either count; provenance.json records the checkpoint's counts)")
+      ->needs("--resume");
   CLI::Option* force = sim->add_flag(
       "--force", o->force,
       "replace another run's outputs in OUT: removes what a run writes there (outputs, logs, dump/, "

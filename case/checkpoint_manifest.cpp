@@ -92,7 +92,8 @@ std::optional<CheckpointInfo> find_checkpoint(const fs::path& out_dir, std::stri
   return info;
 }
 
-std::string checkpoint_mismatch(const CheckpointInfo& ckpt, const CheckpointIdentity& id) {
+std::string checkpoint_mismatch(const CheckpointInfo& ckpt, const CheckpointIdentity& id,
+                                bool other_decomposition) {
   const json& m = ckpt.manifest;
   const std::string where = " (" + (ckpt.dir / kCheckpointManifest).string() + ")";
   try {
@@ -102,9 +103,10 @@ std::string checkpoint_mismatch(const CheckpointInfo& ckpt, const CheckpointIden
     if (m.at("code_version") != id.code_version)
       return "the checkpoint was written by code " + m.at("code_version").get<std::string>() + ", this is " +
              id.code_version + where;
+    if (other_decomposition) return "";
     if (m.at("mpi_ranks") != id.mpi_ranks)
       return "the checkpoint was written on " + m.at("mpi_ranks").dump() + " MPI rank(s), this run has " +
-             std::to_string(id.mpi_ranks) + where;
+             std::to_string(id.mpi_ranks) + " (--other-ranks continues it, not bit for bit)" + where;
     if (m.at("fluid") == "water" && m.at("omp_threads") != id.omp_threads)
       return "the checkpoint was written with " + m.at("omp_threads").dump() +
              " OpenMP thread(s), this run has " + std::to_string(id.omp_threads) +

@@ -50,7 +50,11 @@ std::optional<CheckpointInfo> find_checkpoint(const std::filesystem::path& out_d
                                               std::string* why = nullptr);
 
 /// Empty when `ckpt` continues a run of `id`; otherwise one line naming what differs, with both values.
-std::string checkpoint_mismatch(const CheckpointInfo& ckpt, const CheckpointIdentity& id);
+/// `other_decomposition`: a checkpoint of another MPI rank or OpenMP thread count continues the run too (the
+/// files are those of one rank, gathered, whatever count wrote them), but not bit for bit: the resumed run
+/// sums loads and forces in another order from there on (`runout simulate --resume --other-ranks`).
+std::string checkpoint_mismatch(const CheckpointInfo& ckpt, const CheckpointIdentity& id,
+                                bool other_decomposition = false);
 
 /// Removes OUT/checkpoint and the temporaries of an interrupted write.
 void remove_checkpoint(const std::filesystem::path& out_dir);

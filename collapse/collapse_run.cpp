@@ -52,7 +52,12 @@ void record_provenance(json& provenance, const CollapseState& st, LammpsSession&
   provenance["column_entry"] = st.column_entry;
   provenance["lammps_version"] = lmp.version();
   provenance["resumed"] = resume != nullptr;
-  if (resume) provenance["resumed_from_t_tau_c"] = resume->t_tau_c;
+  if (resume) {
+    provenance["resumed_from_t_tau_c"] = resume->t_tau_c;
+    // Another count than this run's only with --other-ranks (not bit-identical then).
+    provenance["resumed_from_mpi_ranks"] = resume->manifest.value("mpi_ranks", 0);
+    provenance["resumed_from_omp_threads"] = resume->manifest.value("omp_threads", 0);
+  }
 }
 
 /// The chaos floor's kick at t = 0 (dem.velocity_perturbation_m_s): every local grain's velocity shifted by

@@ -8,7 +8,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -231,6 +233,98 @@ TEST(CheckpointResume, SubmergedRunOnTwoRanksKilledAfterACheckpointResumesBitIde
 TEST(CheckpointResume, SubmergedIbbRunKilledAfterACheckpointResumesBitIdentically) {
   TempDir dir;
   expect_resume_is_bit_identical(dir, "wet-ibb", kWetIbb, 1.0, {"fluid_t001.250.vti"});
+}
+
+// Another rank count (issue 17 point 3): a checkpoint holds the whole state in one rank's format, so a
+// submerged checkpoint written on 1 rank continues on 2 with `--resume --other-ranks` (without the flag:
+// exit 2, the counts named, nothing written). Not bit for bit (the loads and forces are summed in another
+// order from the checkpoint on), but the state is restored exactly: over the 0.5 tau_c after the checkpoint
+// every metric and series value stays within 1e-9 of the uninterrupted 1-rank run's (relative; measured
+// 2.3e-12 at most, the KE peak, 2026-12-22), where round-off grows by the collapse's chaos alone. Any state
+// not carried across would show far above that bound: the rolling-history defect of this LAMMPS
+// (docs/fix_lbm_psm.md), a contact's spring reversed when it changes sides, moved contact forces by 1e-4 of
+// their size within one DEM step of such a resume.
+TEST(CheckpointResume, SubmergedCheckpointOfOneRankContinuesOnTwoRanksWithOtherRanks) {
+  TempDir dir;
+  const fs::path file = dir.path() / "wet.json";
+  std::ofstream(file) << kWet;
+  const std::string cols = (dir.path() / "columns").string();
+  const fs::path whole = dir.path() / "whole", killed = dir.path() / "killed";
+  ASSERT_EQ(run({"simulate", file.string(), "--out", whole.string(), "--column-dir", cols, "--quiet"},
+                dir.path(), "whole"),
+            0)
+      << read_file(dir.path() / "whole.err");
+  auto child = start({"simulate", file.string(), "--out", killed.string(), "--column-dir", cols, "--quiet"},
+                     dir.path(), "killed");
+  ASSERT_TRUE(kill_after_checkpoint(*child, killed, 1.0)) << "the run ended before its checkpoint";
+  const double t_ckpt = checkpoint_time(killed);
+
+  const std::string before = read_file(killed / "checkpoint" / "manifest.json");
+  EXPECT_EQ(run({"simulate", file.string(), "--out", killed.string(), "--resume"}, dir.path(), "refused", 2),
+            2);
+  const std::string err = read_file(dir.path() / "refused.err");
+  EXPECT_NE(err.find("written on 1 MPI rank(s), this run has 2"), std::string::npos) << err;
+  EXPECT_NE(err.find("--other-ranks"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(killed / "metrics.json"));
+  EXPECT_EQ(read_file(killed / "checkpoint" / "manifest.json"), before) << "a refused resume changes nothing";
+
+  ASSERT_EQ(run({"simulate", file.string(), "--out", killed.string(), "--resume", "--other-ranks"},
+                dir.path(), "resumed", 2),
+            0)
+      << read_file(dir.path() / "resumed.err");
+  const json prov = provenance_of(killed);
+  EXPECT_EQ(prov.at("resumed"), true);
+  EXPECT_DOUBLE_EQ(prov.at("resumed_from_t_tau_c").get<double>(), t_ckpt);
+  EXPECT_EQ(prov.at("resumed_from_mpi_ranks"), 1);
+
+  constexpr double kBound = 1e-9;  // relative; see above
+  json a = metrics_of(whole), b = metrics_of(killed);
+  EXPECT_EQ(b.at("mpi_ranks").at("value"), 2);
+  a.erase("mpi_ranks");
+  b.erase("mpi_ranks");
+  ASSERT_EQ(a.size(), b.size());
+  int compared = 0;
+  for (auto it = a.begin(); it != a.end(); ++it) {
+    const json& va = it.value().at("value");
+    const json& vb = b.at(it.key()).at("value");
+    if (va.is_number_float() && vb.is_number()) {
+      const double x = va.get<double>(), y = vb.get<double>();
+      EXPECT_LE(std::abs(x - y), kBound * std::max(std::abs(x), 1e-300))
+          << it.key() << ": " << x << " vs " << y;
+      ++compared;
+    } else {
+      EXPECT_EQ(va, vb) << it.key();
+    }
+  }
+  EXPECT_GT(compared, 20);
+  // series.csv: the same rows; each column within the bound of its largest magnitude over the run.
+  const auto rows = [](const fs::path& path) {
+    std::vector<std::vector<double>> out;
+    std::istringstream in(read_file(path));
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::istringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) row.push_back(std::stod(f));
+      out.push_back(row);
+    }
+    return out;
+  };
+  const auto ra = rows(whole / "series.csv"), rb = rows(killed / "series.csv");
+  ASSERT_EQ(ra.size(), rb.size());
+  ASSERT_FALSE(ra.empty());
+  for (std::size_t c = 0; c < ra[0].size(); ++c) {
+    double scale = 0.0, worst = 0.0;
+    for (const auto& r : ra)
+      if (std::isfinite(r[c])) scale = std::max(scale, std::abs(r[c]));
+    for (std::size_t k = 0; k < ra.size(); ++k) {
+      ASSERT_EQ(ra[k].size(), rb[k].size());
+      EXPECT_EQ(std::isfinite(ra[k][c]), std::isfinite(rb[k][c])) << "series row " << k << " column " << c;
+      if (std::isfinite(ra[k][c])) worst = std::max(worst, std::abs(ra[k][c] - rb[k][c]));
+    }
+    EXPECT_LE(worst, kBound * scale) << "series column " << c;
+  }
 }
 
 // A checkpoint that does not belong to the case, or to this code, is bad input (exit 2, the mismatch named,

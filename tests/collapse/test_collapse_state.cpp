@@ -171,6 +171,10 @@ TEST_F(CheckpointDir, CompleteOnlyWhenEveryListedFileHasItsSize) {
   EXPECT_NE(checkpoint_mismatch(*c, {"abd", "c1", 1, 1}).find("another case"), std::string::npos);
   EXPECT_NE(checkpoint_mismatch(*c, {"abc", "c2", 1, 1}).find("written by code c1"), std::string::npos);
   EXPECT_NE(checkpoint_mismatch(*c, {"abc", "c1", 2, 1}).find("MPI rank"), std::string::npos);
+  // --other-ranks: another rank count continues it; another case or code never does.
+  EXPECT_EQ(checkpoint_mismatch(*c, {"abc", "c1", 2, 3}, true), "");
+  EXPECT_NE(checkpoint_mismatch(*c, {"abd", "c1", 2, 1}, true).find("another case"), std::string::npos);
+  EXPECT_NE(checkpoint_mismatch(*c, {"abc", "c2", 2, 1}, true).find("written by code c1"), std::string::npos);
 }
 
 // A kill between moving the old checkpoint aside and renaming the new one into place leaves only the old
