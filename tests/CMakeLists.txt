@@ -63,6 +63,12 @@ foreach(ranks 2 4)
                    $<TARGET_FILE:test_coupling_mpi>)
   set_tests_properties(CouplingMpi.${ranks}Ranks PROPERTIES LABELS validation ENVIRONMENT
                        "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 300)
+  # The hydrostatic column of test_coupling (issue 17, point 2), decomposed at 2 and 4 ranks.
+  add_test(NAME CouplingMpi.Hydrostatics.${ranks}Ranks
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
+                   $<TARGET_FILE:test_coupling> --gtest_filter=SubmergedColumn.*)
+  set_tests_properties(CouplingMpi.Hydrostatics.${ranks}Ranks PROPERTIES LABELS validation ENVIRONMENT
+                       "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1" TIMEOUT 600)
 endforeach()
 # The small submerged collapse against its dry twin over three seeds (whole collapses: label long).
 add_executable(test_coupling_long lammps/test_main.cpp coupling/test_wet_dry.cpp)

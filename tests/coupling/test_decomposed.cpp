@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "atom.h"
 #include "coupled_scene.hpp"
 #include "lbmcore/solver.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -183,6 +184,65 @@ TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
   EXPECT_LT(worst_f, 1e-13);
   std::printf("restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n", ranks,
               worst_v / vscale, worst_f);
+}
+
+// The settling disc of tests/coupling/test_settling.cpp (radius 1 mm, hydrodynamic 0.8 mm, 1008 kg/m^3 in
+// water, Re ~ 20, 4 cells per hydrodynamic radius, tau 0.6, 10 sub-steps, a 40 x 30 D_h closed tank) released
+// on the middle cut of 2 and 4 slabs, so that it spans two blocks all the way down: its terminal velocity and
+// its drag are those of the same disc on one rank to round-off (a single laminar disc amplifies no
+// round-off), and the drag balances the buoyant weight at the end. Compared: the speed every 0.1 s of 2 s.
+TEST(Decomposed, SettlingDiscOnACutReachesTheOneRankTerminalVelocity) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  constexpr double kRadius = 1e-3, kDensity = 1008.0, kG = 9.81, kRhoWater = 1000.0;
+  constexpr double kPi = 3.14159265358979323846;
+  const double d_h = 2.0 * 0.8 * kRadius;
+  testing::SceneSpec s;
+  s.width = 40.0 * d_h;
+  s.height = 30.0 * d_h;
+  s.dx = 2e-4;
+  s.tau = 0.6;
+  s.substeps = 10;
+  s.gravity = kG;
+  s.grain_density = kDensity;
+  s.x_slabs = true;
+  s.discs = {{0.5 * s.width, s.height - 4.0 * d_h, kRadius}};
+  testing::CoupledScene split(s);
+  std::unique_ptr<testing::CoupledScene> whole;
+  if (rank == 0) whole = std::make_unique<testing::CoupledScene>(s, MPI_COMM_SELF);
+  EXPECT_EQ(split.fix().decomposed(), ranks > 1);
+  split.run(0);
+  if (whole) whole->run(0);
+  const long long chunk = std::llround(0.1 / split.fix().dt_fluid()) * s.substeps;
+  double worst = 0.0, speed = 0.0, speed_whole = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    split.run(chunk);
+    const GrainState g = split.lmp().gather();
+    if (!whole) continue;
+    whole->run(chunk);
+    const GrainState h = whole->lmp().gather();
+    speed = -g.vy[0];
+    speed_whole = -h.vy[0];
+    worst = std::max(worst, std::abs(speed - speed_whole));
+  }
+  // The drag on the disc: its owner's stored load, summed over the ranks (0 on the others).
+  LAMMPS_NS::Atom& atoms = *split.lmp().lammps()->atom;
+  const int local = atoms.map(1);
+  const double drag_here = local >= 0 && local < atoms.nlocal ? split.fix().load_of(1).fy : 0.0;
+  double drag = 0.0;
+  MPI_Allreduce(&drag_here, &drag, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  if (rank != 0) return;
+  const double buoyant_weight = (kDensity - kRhoWater) * kPi * kRadius * kRadius * kG;
+  std::printf(
+      "settling on a cut, %d ranks: U = %.6g m/s (1 rank %.6g), worst difference %.3g relative; "
+      "drag / buoyant weight %.5f (1 rank %.5f)\n",
+      ranks, speed, speed_whole, worst / speed_whole, drag / buoyant_weight,
+      whole->fix().load_of(1).fy / buoyant_weight);
+  EXPECT_GT(speed_whole, 1e-3);           // it settles: Re ~ 20 means ~0.012 m/s
+  EXPECT_LT(worst / speed_whole, 1e-12);  // round-off, as in MatchesOneRankStepByStepAndAtTheEnd
+  EXPECT_NEAR(drag / whole->fix().load_of(1).fy, 1.0, 1e-10);
+  EXPECT_NEAR(drag / buoyant_weight, 1.0, 0.02);  // terminal: the drag carries the buoyant weight
 }
 
 }  // namespace

@@ -8,6 +8,9 @@
 //   acoustic noise and the grains' jitter: 1.08% of gamma_w H_i measured);
 // - the base carries the buoyant weight sum (m - rho_w pi r^2) g to 1%. The base and walls are frictionless
 //   in this test (walls.friction_deg 0), so the side walls carry no shear and the base alone must carry it.
+// Issue 17: the same test runs on 1 rank (test_coupling) and under mpirun on 2 and 4 (CouplingMpi.
+// Hydrostatics.*): the lattice decomposed over LAMMPS's x slabs with the equal-cost cuts of a submerged run,
+// the pressure read from the gathered lattice, the wall forces summed over the ranks, the same bounds.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -15,10 +18,12 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "atom.h"
 #include "collapse/collapse_run.hpp"
 #include "collapse/submerged.hpp"
+#include "comm.h"
 #include "lammps-fix/fix_lbm_psm.h"
 #include "lbmcore/solver.hpp"
 #include "library.h"
@@ -28,12 +33,14 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-/// Sum over grains of column `col` of a wall fix's per-atom contact array (2 = fy).
+/// Sum over grains (of every rank) of column `col` of a wall fix's per-atom contact array (2 = fy).
 double wall_force(LammpsSession& lmp, const char* fix, int col) {
   auto** array = static_cast<double**>(lammps_extract_fix(lmp.lammps(), fix, 1, 2, 0, 0));
   double sum = 0.0;
   for (int i = 0; i < lmp.lammps()->atom->nlocal; ++i) sum += array[i][col];
-  return sum;
+  double total = 0.0;
+  MPI_Allreduce(&sum, &total, 1, MPI_DOUBLE, MPI_SUM, lmp.lammps()->world);
+  return total;
 }
 
 struct PressureCheck {
@@ -42,15 +49,20 @@ struct PressureCheck {
   double max_abs_norm = 0.0;  // largest |p - p_lid| over those cells / (gamma_w H_i)
 };
 
+/// Collective; the result is rank 0's (zeros elsewhere).
 PressureCheck pressure_check(const CaseSpec& spec, const CaseGeometry& geo, LammpsSession& lmp) {
   FixLbmPsm& fix = fluid_fix(lmp);
-  const lbm::Solver& s = fix.solver();
+  std::vector<double> base_normal;
+  gather_for_wet_measurements(lmp, base_normal);  // the whole lattice on rank 0 (several ranks)
+  const GrainState g = lmp.gather();
+  PressureCheck c;
+  if (lmp.lammps()->comm->me != 0) return c;
+  const lbm::Solver& s = fix.lattice();
   const lbm::Units& u = fix.units();
   const double gamma_h = spec.water.density * spec.dem.gravity * geo.H_i;
   double lid = 0.0;
   for (int i = 0; i < s.nx(); ++i) lid += u.pressure_to_physical(s.moments(i, s.ny() - 1).rho);
   lid /= s.nx();
-  PressureCheck c;
   const int i_end = static_cast<int>(fix.lattice_x(geo.L_i)),
             j_end = static_cast<int>(fix.lattice_y(geo.H_i));
   double sum2 = 0.0;
@@ -63,9 +75,8 @@ PressureCheck pressure_check(const CaseSpec& spec, const CaseGeometry& geo, Lamm
       ++cells;
     }
   c.rms_norm = std::sqrt(sum2 / static_cast<double>(cells));
-  const GrainState g = lmp.gather();
   const std::vector<bool> all(g.size(), true);
-  const WetContext ctx{&spec, &geo, 15.0 * geo.mean_diameter};
+  const WetContext ctx{&spec, &geo, 15.0 * geo.mean_diameter, lmp.ranks() > 1 ? &base_normal : nullptr};
   c.plane_norm = measure_wet(ctx, lmp, g, all, geo.L_i).pore_pressure_norm;
   return c;
 }
@@ -106,11 +117,15 @@ TEST(SubmergedColumn, StaysAtRestWithHydrostaticPressureAndTheBaseCarriesTheBuoy
     buoyant_weight += (g.m[i] - spec.water.density * kPi * g.r[i] * g.r[i]) * spec.dem.gravity;
   const double base = wall_force(lmp, kBaseFix, 2);
   const double walls = wall_force(lmp, kLeftWallFix, 2) + wall_force(lmp, kGateFix, 2);
+  if (lmp.lammps()->comm->me != 0) return;  // rank 0 holds the gathered grains and the pressures
+  EXPECT_EQ(fluid_fix(lmp).decomposed(), lmp.ranks() > 1);
   std::printf(
-      "hydrostatics: %zu discs, vmax %.3g m/s (limit %.3g), |pore|/gamma_w H_i: plane %.3g, cell rms %.3g, "
+      "hydrostatics (%d rank(s)): %zu discs, vmax %.3g m/s (limit %.3g), |pore|/gamma_w H_i: plane %.3g, "
+      "cell rms %.3g, "
       "cell max %.3g; "
       "base / buoyant weight %.5f, walls %.3g\n",
-      g.size(), vmax, v_limit, plane_max, rms_max, cell_max, base / buoyant_weight, walls / buoyant_weight);
+      lmp.ranks(), g.size(), vmax, v_limit, plane_max, rms_max, cell_max, base / buoyant_weight,
+      walls / buoyant_weight);
   EXPECT_GT(g.size(), 200u);
   EXPECT_LT(vmax, v_limit);
   EXPECT_LT(plane_max, 0.01);
