@@ -8,7 +8,7 @@ target_include_directories(runout_fix_params PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(runout_fix_params PUBLIC runout::lbmcore)
 
 add_library(runout_lammps_fix STATIC register_styles.cpp fix_runout_guard.cpp fix_lbm_psm.cpp
-                                     fix_rolling_history.cpp)
+                                     fix_rolling_history.cpp fix_psm_cuts.cpp)
 # BEFORE: the shim's fmt/format.h must be found ahead of any other fmt (docs/LAMMPS.md).
 target_include_directories(runout_lammps_fix BEFORE PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/shim)
 target_include_directories(runout_lammps_fix PUBLIC ${PROJECT_SOURCE_DIR})

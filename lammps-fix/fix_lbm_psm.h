@@ -101,6 +101,8 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   /// Lattice coordinates of a physical point.
   double lattice_x(double x) const { return (x - params_.x0) / params_.dx; }
   double lattice_y(double y) const { return (y - params_.y0) / params_.dx; }
+  /// LAMMPS's x cuts now, in lattice columns (procgrid[0] + 1; fix runout/psm_cuts reads them too).
+  std::vector<int> lammps_cuts() const;
 
   /// A disc as the last fluid step mapped it (lattice units: centre, hydrodynamic radius, velocity, spin).
   struct MappedDisc {
@@ -136,8 +138,6 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   /// Several ranks: this rank's columns from LAMMPS's subdomain cuts; sets config.nx and its ghost columns.
   /// Refuses what the decomposition does not support (grid, coupling, periodic x, an empty block).
   void decompose(lbm::SolverConfig& config);
-  /// LAMMPS's x cuts now, in lattice columns.
-  std::vector<int> lammps_cuts() const;
   /// Collective: when LAMMPS's cuts moved (balance, fix balance, change_box), the blocks follow them.
   void follow_cuts();
   /// The ghost cutoff the mapping needs (several ranks): largest hydrodynamic radius + 2 cells + skin.

@@ -1,0 +1,77 @@
+// fix ID group runout/psm_cuts every N fluid FLUID_ID ratio R [threshold T] [measure yes|no]
+//   (docs/fix_lbm_psm.md)
+//
+// Re-sets the x cuts of a submerged run on several MPI ranks during the run, by measured cost, without a
+// `balance` command (each of which re-inits the system, and this LAMMPS's fix wall/gran then converts its
+// Tsuji damping input again). Every N DEM steps, on a reneighbour step it forces (pre_exchange, as LAMMPS's
+// fix balance does), it
+//   1. counts the grains of the group by lattice column (centre in the column) over all ranks,
+//   2. measures the cost of a grain against a lattice column over the last interval on every rank: fluid
+//      seconds per owned column (fix lbm/psm's fluid timer) and grain seconds per owned grain (fix lbm/psm's
+//      mapping and exchange timers + LAMMPS's pair and neighbour timers), summed over the ranks,
+//   3. predicts each rank's cost with its current cuts (a column costs 1, a grain `ratio` columns) and,
+//      when max/mean exceeds the threshold, cuts the lattice at equal shares: comm->xsplit,
+//      domain->set_local_box(); the following comm->exchange migrates the atoms (a cut moves by at most
+//      what keeps every atom within one slab of its new owner), fix lbm/psm's blocks follow at its next
+//      fluid step.
+// The ratio in use starts at R (the one of the static cuts set before) and takes the measured one only when
+// that differs by more than kRatioBand: cuts that follow the grains alone are a function of the state, so
+// that the same run on the same rank count gives the same result twice; a timer-driven ratio would not.
+// measure no keeps R for the whole run (tests: cuts that depend on the grains alone). Default threshold 1.05.
+// One rank: nothing to do (runout defines the fix on several ranks only).
+// LAMMPS headers used: fix.h, comm.h (xsplit, layout), domain.h (set_local_box), timer.h, modify.h, atom.h,
+// neighbor.h, error.h; irregular.h is not installed, so atoms migrate by the step's own comm->exchange.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fix.h"
+
+namespace runout {
+
+class FixLbmPsm;
+
+class FixPsmCuts : public LAMMPS_NS::Fix {
+ public:
+  FixPsmCuts(LAMMPS_NS::LAMMPS* lmp, int narg, char** arg);
+  int setmask() override;
+  void init() override;
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
+
+  /// What the re-sets did so far (the same on every rank).
+  struct Stats {
+    long checks = 0;                // cost evaluations (every N DEM steps)
+    long resets = 0;                // of which moved the cuts
+    double ratio_in_use = 0.0;      // a grain's cost in lattice columns used for the cuts
+    double ratio_measured = 0.0;    // the last interval's measurement (0 before the first)
+    double imbalance_before = 1.0;  // predicted max/mean of the cuts found at the last check
+    double imbalance_after = 1.0;   // predicted max/mean of the cuts left at the last check
+    std::vector<int> cuts;          // the x cuts in lattice columns after the last check (Px + 1)
+  };
+  const Stats& stats() const { return stats_; }
+
+  /// The cuts at equal shares of `cost` (one entry per lattice column) for `slabs` slabs, each cut kept in
+  /// [lo[k], hi[k]] (k = 1 .. slabs - 1; lo, hi of size slabs + 1).
+  static std::vector<int> equal_share_cuts(const std::vector<double>& cost, int slabs,
+                                           const std::vector<int>& lo, const std::vector<int>& hi);
+  /// max/mean of the slabs' summed cost for these cuts.
+  static double imbalance(const std::vector<double>& cost, const std::vector<int>& cuts);
+
+ private:
+  void check_cuts();
+  /// This rank's grain seconds (lbm/psm mapping + exchange, LAMMPS pair + neighbour) and fluid seconds now.
+  void read_timers(double& grain_s, double& fluid_s) const;
+
+  int every_ = 0;
+  double threshold_ = 1.05;
+  bool measure_ = true;
+  LAMMPS_NS::bigint next_ = 0;
+  FixLbmPsm* fluid_ = nullptr;  // owned by LAMMPS's Modify
+  std::string fluid_id_;
+  double grain_s0_ = 0.0, fluid_s0_ = 0.0;  // timers at the start of the interval
+  Stats stats_;
+};
+
+}  // namespace runout
