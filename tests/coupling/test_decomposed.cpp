@@ -14,7 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "case/case_spec.hpp"
+#include "case/contact_law.hpp"
+#include "collapse/column.hpp"
+#include "comm.h"
 #include "coupled_scene.hpp"
+#include "lammps-fix/fix_psm_cuts.h"
 #include "lbmcore/solver.hpp"
 #include "tests/support/temp_dir.hpp"
 
@@ -183,6 +188,165 @@ TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
   EXPECT_LT(worst_f, 1e-13);
   std::printf("restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n", ranks,
               worst_v / vscale, worst_f);
+}
+
+FixPsmCuts& cuts_fix(LammpsSession& lmp) {
+  auto* modify = lmp.lammps()->modify;
+  return *dynamic_cast<FixPsmCuts*>(modify->fix[modify->find_fix("cuts")]);
+}
+
+// fix runout/psm_cuts re-sets the cuts during a run (no `balance` command) as the grains move: the discs of
+// the scene drift right across the cuts; a grain costs 20 lattice columns (measure no: the cuts follow the
+// grains alone), the threshold is 1.01. The cuts move at least twice, each time to a predicted cost more even
+// than before, the lattice's blocks follow, and the run matches the one-rank run of the same scene (without
+// the fix) step by step and at the end within the round-off of MatchesOneRankStepByStepAndAtTheEnd.
+TEST(Decomposed, CutsReSetByCostDuringTheRunFollowTheGrains) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks == 1) GTEST_SKIP() << "several ranks only";
+  const testing::SceneSpec s = scene_spec();
+  testing::CoupledScene split(s);
+  split.lmp().command("fix cuts all runout/psm_cuts every 20 fluid fluid ratio 20 threshold 1.01 measure no");
+  std::unique_ptr<testing::CoupledScene> whole;
+  if (rank == 0) whole = std::make_unique<testing::CoupledScene>(s, MPI_COMM_SELF);
+  const auto set_velocities = [](testing::CoupledScene& sc) {
+    sc.lmp().command("velocity all set 0.015 -0.005 0");
+    sc.lmp().command("set atom 2 omega 0 0 40");
+  };
+  set_velocities(split);
+  if (whole) set_velocities(*whole);
+  split.run(0);
+  if (whole) whole->run(0);
+  const FixPsmCuts& cuts = cuts_fix(split.lmp());
+  const std::vector<int> first_cuts = split.fix().lammps_cuts();
+  double worst_momentum = 0.0, scale = 0.0;
+  constexpr int kFluidSteps = 160;
+  long resets = 0;
+  int block_moves = 0, worse = 0;
+  int origin = split.fix().block_origin();
+  for (int k = 0; k < kFluidSteps; ++k) {
+    split.run(s.substeps);
+    if (cuts.stats().resets > resets) {
+      resets = cuts.stats().resets;
+      if (!(cuts.stats().imbalance_after < cuts.stats().imbalance_before)) ++worse;
+      EXPECT_EQ(split.fix().lammps_cuts(), cuts.stats().cuts);
+    }
+    if (split.fix().block_origin() != origin) {
+      ++block_moves;
+      origin = split.fix().block_origin();
+    }
+    const auto p = total_momentum(split);
+    if (whole) {
+      whole->run(s.substeps);
+      const auto q = total_momentum(*whole);
+      scale = std::max(scale, std::hypot(q[0], q[1]));
+      worst_momentum = std::max(worst_momentum, std::hypot(p[0] - q[0], p[1] - q[1]));
+    }
+  }
+  int moves_all = 0;
+  MPI_Allreduce(&block_moves, &moves_all, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
+  const GrainState g = split.lmp().gather();
+  split.fix().gather_lattice();
+  EXPECT_GE(resets, 2) << "the cuts were re-set " << resets << " times";
+  EXPECT_EQ(worse, 0) << "a re-set did not make the predicted cost more even";
+  EXPECT_NE(split.fix().lammps_cuts(), first_cuts);
+  EXPECT_GE(moves_all, 2) << "the lattice's blocks did not follow the cuts";
+  // Equal shares to within one column (1 + a grain's 20) over the mean share (96 columns + 5 grains).
+  EXPECT_LE(cuts.stats().imbalance_after, 1.0 + 21.0 / (196.0 / ranks)) << "predicted max/mean at the end";
+  if (rank != 0) return;
+  const GrainState h = whole->lmp().gather();
+  ASSERT_EQ(g.size(), h.size());
+  double worst_v = 0.0, vscale = 0.0, worst_x = 0.0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    vscale = std::max(vscale, std::hypot(h.vx[i], h.vy[i]));
+    worst_v = std::max({worst_v, std::abs(g.vx[i] - h.vx[i]), std::abs(g.vy[i] - h.vy[i])});
+    worst_x = std::max({worst_x, std::abs(g.x[i] - h.x[i]), std::abs(g.y[i] - h.y[i])});
+  }
+  const lbm::Solver& a = split.fix().lattice();
+  const lbm::Solver& b = whole->fix().solver();
+  ASSERT_EQ(a.nx(), b.nx());
+  double worst_f = 0.0;
+  for (int j = 0; j < b.ny(); ++j)
+    for (int i = 0; i < b.nx(); ++i)
+      for (int q = 0; q < 9; ++q)
+        worst_f = std::max(worst_f, std::abs(a.population(q, i, j) - b.population(q, i, j)));
+  EXPECT_EQ(a.step_count(), b.step_count());
+  // The bounds of MatchesOneRankStepByStepAndAtTheEnd.
+  EXPECT_LT(worst_momentum / scale, 1e-12);
+  EXPECT_LT(worst_v / vscale, 1e-12);
+  EXPECT_LT(worst_x, 1e-15);
+  EXPECT_LT(worst_f, 1e-13);
+  std::printf(
+      "%d ranks, %ld re-sets of the cuts, vs 1 rank: momentum %.3g relative (worst step), grain velocity "
+      "%.3g relative, position %.3g m, population %.3g\n",
+      ranks, resets, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+}
+
+// A re-set of the cuts is no LAMMPS init: the wall fix's Tsuji damping is not converted again, and a disc
+// thrown at a wall/gran wall (the case's wall law, as in WallCollision.RestitutionAndContactTime) rebounds
+// with the case's restitution, 0.26 +- 0.01, while the cuts move during its contact. Below the lattice (no
+// fluid on the discs): the bouncing disc and four discs drifting right at 10 m/s, whose cost moves the cuts.
+// With one more conversion the restitution would be ~0.83 (WallCollision.ThisLammpsConverts...).
+TEST(Decomposed, CutsReSetDuringAWallContactKeepTheCasesRestitution) {
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks == 1) GTEST_SKIP() << "several ranks only";
+  const CaseSpec spec = resolve_case(
+      {{"volume_cm3", 10000}, {"aspect_ratio", 0.2}, {"fluid", "none"}, {"seed", 7}, {"t_end_tau_c", 1}});
+  const DemParameters dem = derive_dem(spec);
+  const double r = 0.7e-3, v = 0.1;
+  const double tc = contact_time(spec.walls.kn, disc_mass(spec.grains.density, r), spec.walls.restitution);
+  const double dt = tc / 400.0;
+  constexpr int kSubsteps = 10;
+  constexpr double kDx = 1e-4, kWidth = 96e-4, kWallY = -8e-3;
+  const double nu = 0.1 * kDx * kDx / (3.0 * kSubsteps * dt);  // tau 0.6
+  LammpsSession lmp(MPI_COMM_WORLD, "");
+  std::vector<std::string> box = box_commands(0.0, kWidth, -1e-2, 4e-3, dem.skin, dt);
+  box.insert(box.begin() + 2, "processors * 1 1");
+  lmp.commands(box);
+  std::vector<measure::Disc> discs = {{5e-3, kWallY + 1.01 * r, r}};
+  for (int k = 0; k < 4; ++k) discs.push_back({(0.8 + 0.8 * k) * 1e-3, -3e-3, 0.35e-3});
+  lmp.create_discs(discs, spec.grains.density);
+  lmp.commands(pair_commands(spec.contact, dem.tsuji_grains, spec.contact.friction_deg));
+  lmp.command(wall_fix_command("base", spec.walls, dem.tsuji_walls, spec.walls.friction_deg,
+                               "yplane " + num(kWallY) + " NULL"));
+  lmp.command("fix fluid all lbm/psm dx " + num(kDx) + " size 96 40 origin 0 0 nu " + num(nu) + " substeps " +
+              std::to_string(kSubsteps));
+  lmp.command("fix cuts all runout/psm_cuts every 20 fluid fluid ratio 50 threshold 1.01 measure no");
+  lmp.command("velocity all set 10 0 0");
+  lmp.command("group bouncer id 1");
+  lmp.command("velocity bouncer set 0 " + num(-v) + " 0");
+  bool needs_setup = true;
+  long steps_in_contact = 0;
+  double restitution = 0.0;
+  long resets_in_contact = 0, resets_before = 0;
+  const FixPsmCuts& cuts = cuts_fix(lmp);
+  for (int k = 0; k < 20000; ++k) {
+    run_steps(lmp, 1, needs_setup);
+    const GrainState s = lmp.gather();
+    const int me = lmp.lammps()->comm->me;
+    double state[2] = {0.0, 0.0};  // y, vy of the bouncer, on rank 0
+    if (me == 0)
+      for (std::size_t i = 0; i < s.size(); ++i)
+        if (s.tag[i] == 1) state[0] = s.y[i], state[1] = s.vy[i];
+    MPI_Bcast(state, 2, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    if (state[0] - kWallY < r) {
+      if (steps_in_contact == 0) resets_before = cuts.stats().resets;
+      ++steps_in_contact;
+    } else if (steps_in_contact > 0) {
+      restitution = state[1] / v;
+      resets_in_contact = cuts.stats().resets - resets_before;
+      break;
+    }
+  }
+  EXPECT_GT(steps_in_contact, 0);
+  EXPECT_GE(resets_in_contact, 1) << "no re-set of the cuts during the contact";
+  EXPECT_NEAR(restitution, 0.26, 0.01);
+  if (lmp.lammps()->comm->me == 0)
+    std::printf(
+        "%d ranks: wall restitution %.4f with %ld re-sets of the cuts during the contact (%ld steps)\n",
+        ranks, restitution, resets_in_contact, steps_in_contact);
 }
 
 }  // namespace
