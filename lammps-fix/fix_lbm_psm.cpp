@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <sstream>
 #include <stdexcept>
 
@@ -26,6 +27,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kPi = 3.14159265358979323846;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+/// CPU seconds of this process (its threads together): the work done, unlike the wall time not counting
+/// the time the scheduler gave to other processes (fix runout/psm_cuts's cost measurement).
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 }  // namespace
 
 FixLbmPsm::FixLbmPsm(LAMMPS* lmp, int narg, char** arg) : Fix(lmp, narg, arg) {
@@ -261,6 +269,7 @@ void FixLbmPsm::fluid_step() {
     timers_.comm_s += since(t0);
     t0 = Clock::now();
   }
+  double cpu0 = process_cpu_s();
   if (ibb) {
     field->clear();
   } else {
@@ -309,11 +318,13 @@ void FixLbmPsm::fluid_step() {
   if (psm)
     psm->finalize();  // merge and order the covered cells here, so that the mapping timer holds all of it
   timers_.mapping_s += since(t0);
+  timers_.mapping_cpu_s += process_cpu_s() - cpu0;
 
   // 2. The fluid step; a scan every `check` steps for the largest lattice speed (lbmcore's own check
   //    stops the run at vlimit).
   if (decomposed_ && s.halo_edge_due()) exchange_halo(static_cast<int>(lbm::Solver::HaloPart::kEdge));
   t0 = Clock::now();
+  cpu0 = process_cpu_s();
   try {
     s.step();
   } catch (const lbm::InstabilityError& e) {
@@ -329,6 +340,7 @@ void FixLbmPsm::fluid_step() {
     fail(msg.str(), true);
   }
   timers_.fluid_s += since(t0);
+  timers_.fluid_cpu_s += process_cpu_s() - cpu0;
   if (decomposed_ && s.halo_return_due()) exchange_halo(static_cast<int>(lbm::Solver::HaloPart::kPushed));
   t0 = Clock::now();
   if (s.step_count() % params_.check == 0) {

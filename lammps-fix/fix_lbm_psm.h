@@ -67,6 +67,9 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
     long fluid_steps = 0;
     double halo_s = 0.0;  // several ranks: the lattice's halo exchange (waiting for the neighbours included)
     double comm_s = 0.0;  // several ranks: loads to owners and back (LAMMPS reverse/forward comm), reductions
+    // CPU seconds of the process in the mapping and in Solver::step (not saved by checkpoints; fix
+    // runout/psm_cuts reads them: the work, whatever else the machine runs).
+    double mapping_cpu_s = 0.0, fluid_cpu_s = 0.0;
   };
 
   // For the program that owns the LAMMPS instance (the collapse driver, tests, the benchmark).

@@ -17,15 +17,19 @@
 #include "neighbor.h"
 #include "timer.h"
 #include "update.h"
+#include "utils.h"
 
 namespace runout {
 
 using namespace LAMMPS_NS;
 
 namespace {
-/// The measured grain/column cost ratio replaces the one in use only when it differs by more than this
-/// factor: the timers vary by a few % from run to run (and much more on a loaded machine), the cuts must not.
-constexpr double kRatioBand = 1.25;
+/// The ratio in use lies on a grid of half octaves from the fix's starting ratio R (R 2^(k/2)) and moves to
+/// the grid point nearest the measured ratio only when the measurement lies more than kHysteresisLog2
+/// octaves from it: the timers vary by a few % from run to run (much more on a loaded machine), the cuts
+/// must not, so that the same run gives the same result twice unless a measurement falls within ~10 % of
+/// a switching point (R 2^(k/2 +- 0.375)).
+constexpr double kGridStepLog2 = 0.5, kHysteresisLog2 = 0.375;
 constexpr const char* kUsage =
     "fix runout/psm_cuts: expected 'every N fluid FIX_ID ratio R [threshold T] [measure yes|no]'";
 
@@ -37,11 +41,6 @@ double positive_number(Error* error, const char* key, const char* text) {
   return v;
 }
 
-/// Two significant digits: the ratio in use is a small state (what the cuts depend on), not a timer reading.
-double two_digits(double v) {
-  const double scale = std::pow(10.0, std::floor(std::log10(v)) - 1.0);
-  return std::round(v / scale) * scale;
-}
 }  // namespace
 
 FixPsmCuts::FixPsmCuts(LAMMPS* lmp, int narg, char** arg) : Fix(lmp, narg, arg) {
@@ -59,7 +58,7 @@ FixPsmCuts::FixPsmCuts(LAMMPS* lmp, int narg, char** arg) : Fix(lmp, narg, arg) 
     } else if (key == "fluid") {
       fluid_id_ = arg[i + 1];
     } else if (key == "ratio") {
-      stats_.ratio_in_use = positive_number(error, "ratio", arg[i + 1]);
+      start_ratio_ = stats_.ratio_in_use = positive_number(error, "ratio", arg[i + 1]);
       have_ratio = true;
     } else if (key == "measure") {
       const std::string v = arg[i + 1];
@@ -100,8 +99,11 @@ void FixPsmCuts::init() {
 
 void FixPsmCuts::read_timers(double& grain_s, double& fluid_s) const {
   const FixLbmPsm::Timers& t = fluid_->timers();
-  grain_s = t.mapping_s + t.exchange_s + timer->get_wall(Timer::PAIR) + timer->get_wall(Timer::NEIGH);
-  fluid_s = t.fluid_s;
+  // CPU time, not wall time: on a shared machine the wall time of a part holds whatever the scheduler gave
+  // to other processes meanwhile (on small_wet under load the ratio read off wall times swung by a factor
+  // 10 between intervals). The pair and neighbour parts do no MPI (no waiting in them).
+  grain_s = t.mapping_cpu_s + timer->get_cpu(Timer::PAIR) + timer->get_cpu(Timer::NEIGH);
+  fluid_s = t.fluid_cpu_s;
 }
 
 void FixPsmCuts::setup_pre_exchange() {
@@ -178,13 +180,17 @@ void FixPsmCuts::check_cuts() {
   double decision[4] = {stats_.ratio_in_use, 0.0, 1.0,
                         1.0};  // ratio in use, measured, imbalance before/after
   if (comm->me == 0) {
-    const double grain_per = all[nx + 2] > 0.0 ? all[nx] / all[nx + 2] : 0.0;
-    const double column_per = all[nx + 3] > 0.0 ? all[nx + 1] / all[nx + 3] : 0.0;
+    // Over all intervals since the fix was created (one interval's reading swings by a factor 10 on a
+    // loaded machine, measured on small_wet: the run's average is the estimate).
+    for (int k = 0; k < 4; ++k) measured_[k] += all[nx + k];
+    const double grain_per = measured_[2] > 0.0 ? measured_[0] / measured_[2] : 0.0;
+    const double column_per = measured_[3] > 0.0 ? measured_[1] / measured_[3] : 0.0;
     double& ratio = decision[0];
     if (grain_per > 0.0 && column_per > 0.0) {
       decision[1] = grain_per / column_per;
-      if (measure_ && (decision[1] > ratio * kRatioBand || decision[1] < ratio / kRatioBand))
-        ratio = two_digits(decision[1]);
+      if (measure_ && std::abs(std::log2(decision[1] / ratio)) > kHysteresisLog2)
+        ratio = start_ratio_ *
+                std::exp2(kGridStepLog2 * std::round(std::log2(decision[1] / start_ratio_) / kGridStepLog2));
     }
     std::vector<double> cost(static_cast<std::size_t>(nx));
     for (int c = 0; c < nx; ++c) cost[c] = 1.0 + ratio * all[c];
@@ -215,6 +221,15 @@ void FixPsmCuts::check_cuts() {
   }
   MPI_Bcast(decision, 4, MPI_DOUBLE, 0, world);
   MPI_Bcast(cuts.data(), px + 1, MPI_INT, 0, world);
+  if (comm->me == 0 && (cuts != now || decision[0] != stats_.ratio_in_use)) {
+    std::string columns;
+    for (int c : cuts) columns += " " + std::to_string(c);
+    utils::logmesg(lmp, "fix runout/psm_cuts: step " + std::to_string(update->ntimestep) +
+                            ", grain cost measured " + std::to_string(decision[1]) + " columns, in use " +
+                            std::to_string(decision[0]) + "; predicted max/mean " +
+                            std::to_string(decision[2]) + " -> " + std::to_string(decision[3]) +
+                            "; cuts at columns" + columns + "\n");
+  }
   ++stats_.checks;
   stats_.ratio_in_use = decision[0];
   stats_.ratio_measured = decision[1];
