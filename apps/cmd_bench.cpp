@@ -24,8 +24,11 @@
 #include "collapse/submerged.hpp"
 #include "common/errors.hpp"
 #include "lammps-fix/fix_lbm_psm.h"
+#include "lammps-fix/fix_psm_cuts.h"
+#include "lammps.h"
 #include "lbmcore/benchmark.hpp"
 #include "lbmcore/solver.hpp"
+#include "modify.h"
 
 namespace runout::cli {
 namespace {
@@ -110,6 +113,8 @@ struct CoupledTiming {
   int ranks = 1;
   /// Several ranks: each rank's seconds over the timed run (fluid, mapping, exchange, comm, halo, columns).
   std::vector<double> per_rank;
+  /// Several ranks: fix runout/psm_cuts at the end of the timed run (checks and re-sets since the setup).
+  FixPsmCuts::Stats cuts;
 };
 constexpr int kPerRankFields = 6;
 
@@ -163,7 +168,16 @@ void print_coupled(const std::string& case_path, const CaseGeometry& geo, const 
                      {"halo", 1e3 * v[4] / steps},
                      {"dem", 1e3 * dem / steps}});
   }
-  if (t.ranks > 1) out["per_rank_per_fluid_step_ms"] = ranks;
+  if (t.ranks > 1) {
+    out["per_rank_per_fluid_step_ms"] = ranks;
+    out["cuts"] = {{"checks", t.cuts.checks},
+                   {"resets", t.cuts.resets},
+                   {"ratio_in_use", t.cuts.ratio_in_use},
+                   {"ratio_measured", t.cuts.ratio_measured},
+                   {"imbalance_before", t.cuts.imbalance_before},
+                   {"imbalance_after", t.cuts.imbalance_after},
+                   {"columns", t.cuts.cuts}};
+  }
   if (as_json) {
     std::cout << out.dump() << "\n";
   } else {
@@ -250,6 +264,9 @@ int bench_coupled(const std::string& case_path, double tau_c, const std::string&
     timing.per_rank.resize(static_cast<std::size_t>(ranks) * kPerRankFields);
     MPI_Gather(mine, kPerRankFields, MPI_DOUBLE, timing.per_rank.data(), kPerRankFields, MPI_DOUBLE, 0,
                MPI_COMM_WORLD);
+    auto* modify = column.lmp->lammps()->modify;
+    const int cuts = modify->find_fix("cuts");
+    if (cuts >= 0) timing.cuts = dynamic_cast<FixPsmCuts&>(*modify->fix[cuts]).stats();
   }
   if (ranks == 1) timing.mlups_after = lbm::benchmark_lbm(ref).mlups;
   if (rank_of_world() == 0) print_coupled(case_path, geo, plan, timing, as_json);
@@ -308,6 +325,12 @@ int bench_coupled_ranks(const BenchOptions& o) {
                   << ", mapping " << p["mapping"] << ", exchange " << p["exchange"] << ", reverse comm "
                   << p["reverse_comm"] << ", halo (waiting included) " << p["halo"] << ", DEM + waiting "
                   << p["dem"] << "\n";
+    if (r.contains("cuts"))
+      std::cout << "  cuts (fix runout/psm_cuts): " << r["cuts"]["checks"] << " checks, "
+                << r["cuts"]["resets"] << " re-sets; grain/column cost measured "
+                << r["cuts"]["ratio_measured"] << ", in use " << r["cuts"]["ratio_in_use"]
+                << "; predicted max/mean " << r["cuts"]["imbalance_before"] << " -> "
+                << r["cuts"]["imbalance_after"] << "; cuts at columns " << r["cuts"]["columns"] << "\n";
   }
   return kExitOk;
 }

@@ -7,9 +7,11 @@
 
 #include "collapse/lammps_session.hpp"
 #include "collapse/submerged.hpp"
+#include "comm.h"
 #include "common/errors.hpp"
 #include "fix.h"
 #include "lammps-fix/fix_lbm_psm.h"
+#include "lammps-fix/fix_psm_cuts.h"
 #include "lammps.h"
 #include "lbmcore/errors.hpp"
 #include "lbmcore/solver.hpp"
@@ -78,6 +80,14 @@ FixLbmPsm::State coupling_from(const json& j) {
 
 }  // namespace
 
+namespace {
+const FixPsmCuts* find_psm_cuts(LammpsSession& lmp) {
+  auto* modify = lmp.lammps()->modify;
+  const int i = modify->find_fix("cuts");
+  return i >= 0 ? dynamic_cast<const FixPsmCuts*>(modify->fix[i]) : nullptr;
+}
+}  // namespace
+
 std::vector<std::string> fix_list(LammpsSession& lmp) {
   std::vector<std::string> out;
   const auto* modify = lmp.lammps()->modify;
@@ -117,6 +127,13 @@ double write_checkpoint(LammpsSession& lmp, bool wet, const CollapseState& st, d
   }
   try {
     const std::vector<std::string> fixes = fix_list(lmp);  // what the resumed instance must rebuild
+    // Several ranks, submerged: the x cuts now (fix runout/psm_cuts moves them during the run) and its cost
+    // ratio, for a resume on the same rank count (resume_instance).
+    const auto* cuts = find_psm_cuts(lmp);
+    std::vector<double> x_cuts;
+    if (cuts)
+      for (int k = 1; k < lmp.lammps()->comm->procgrid[0]; ++k)
+        x_cuts.push_back(lmp.lammps()->comm->xsplit[k]);
     lmp.command("write_restart " + lmp.quoted_path(dir / kCheckpointRestart));
     std::vector<std::string> files = {kCheckpointRestart, kCheckpointState};
     if (wet) {
@@ -142,20 +159,24 @@ double write_checkpoint(LammpsSession& lmp, bool wet, const CollapseState& st, d
     json sizes = json::object();
     for (const auto& f : files) sizes[f] = fs::file_size(dir / f);
     const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const json manifest = {{"format", kCheckpointFormat},
-                           {"case_id", id.case_id},
-                           {"code_version", id.code_version},
-                           {"mpi_ranks", id.mpi_ranks},
-                           {"omp_threads", id.omp_threads},
-                           {"fluid", wet ? "water" : "none"},
-                           {"lammps_version", lmp.version()},
-                           {"t_tau_c", t_tau_c},
-                           {"sample", st.k},
-                           {"step", st.step},
-                           {"checkpoints_written", number},
-                           {"fixes", fixes},
-                           {"files", sizes},
-                           {"write_wall_s", write_s}};
+    json manifest = {{"format", kCheckpointFormat},
+                     {"case_id", id.case_id},
+                     {"code_version", id.code_version},
+                     {"mpi_ranks", id.mpi_ranks},
+                     {"omp_threads", id.omp_threads},
+                     {"fluid", wet ? "water" : "none"},
+                     {"lammps_version", lmp.version()},
+                     {"t_tau_c", t_tau_c},
+                     {"sample", st.k},
+                     {"step", st.step},
+                     {"checkpoints_written", number},
+                     {"fixes", fixes},
+                     {"files", sizes},
+                     {"write_wall_s", write_s}};
+    if (cuts) {
+      manifest["x_cuts"] = x_cuts;
+      manifest["cuts_ratio"] = cuts->stats().ratio_in_use;
+    }
     write_text(dir / kCheckpointManifest, manifest.dump(2) + "\n");
     publish_checkpoint(dir, out_dir);
     if (lmp.ranks() > 1) MPI_Barrier(comm);

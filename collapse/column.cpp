@@ -146,10 +146,20 @@ void balance_ranks(LammpsSession& lmp) {
 /// docs/PERFORMANCE.md, issue 17), and no dynamic grain balancing; fix lbm/psm follows the cuts. Before the
 /// coupling fix: the collapse runs in the instance rebuilt from the t = 0 checkpoint (resume_instance), so
 /// its cuts are those of the final box.
+/// The grain/column cost ratio of the static cuts, and the one fix runout/psm_cuts starts from.
+constexpr double kGrainInColumns = 1.5;
+
+/// The one `balance` command of a submerged run on several ranks: x cuts at these fractions of the box.
+void balance_at(LammpsSession& lmp, const std::vector<double>& fractions) {
+  std::string cuts;
+  for (double f : fractions) cuts += " " + num(f);
+  if (lmp.lammps()->modify->find_fix("balance") >= 0) lmp.command("unfix balance");
+  lmp.command("balance 1.0 x" + cuts);
+}
+
 void balance_submerged(LammpsSession& lmp, const FluidPlan& plan) {
   const int ranks = lmp.ranks();
   if (ranks == 1) return;
-  constexpr double kGrainInColumns = 1.5;
   const GrainState g = lmp.gather();  // rank 0's
   std::vector<double> fractions(static_cast<std::size_t>(ranks) - 1, 0.0);
   auto* lammps = lmp.lammps();
@@ -174,10 +184,26 @@ void balance_submerged(LammpsSession& lmp, const FluidPlan& plan) {
     }
   }
   MPI_Bcast(fractions.data(), ranks - 1, MPI_DOUBLE, 0, lammps->world);
-  std::string cuts;
-  for (double f : fractions) cuts += " " + num(f);
-  if (lammps->modify->find_fix("balance") >= 0) lmp.command("unfix balance");
-  lmp.command("balance 1.0 x" + cuts);
+  balance_at(lmp, fractions);
+}
+
+/// Several ranks, submerged: the cuts re-set during the run by measured cost as the column spreads (fix
+/// runout/psm_cuts: no `balance` command, so no re-init and no further conversion of the walls' Tsuji
+/// damping), every kCutsIntervalTauC, when the predicted max/mean rank cost exceeds kCutsThreshold. Defined
+/// right after the coupling fix (its ID "fluid"), after the pair style. Documented constants: 0.1 tau_c is
+/// 358 fluid steps of the paper column, against a re-set that moves the whole lattice once (fix lbm/psm's
+/// follow_cuts, ~ a few fluid steps); 1.05 is LAMMPS's own example threshold for fix balance. Nothing on one
+/// rank.
+constexpr double kCutsIntervalTauC = 0.1;
+constexpr double kCutsThreshold = 1.05;
+
+/// `ratio`: the grain cost in columns to start from (a resumed run's: the one its checkpoint recorded).
+std::vector<std::string> psm_cuts_commands(const LammpsSession& lmp, const CaseGeometry& geo,
+                                           const FluidPlan& plan, double ratio = kGrainInColumns) {
+  if (lmp.ranks() == 1) return {};
+  const long long every = std::max(1LL, std::llround(kCutsIntervalTauC * geo.tau_c / plan.dt_dem));
+  return {"fix cuts all runout/psm_cuts every " + std::to_string(every) + " fluid fluid ratio " + num(ratio) +
+          " threshold " + num(kCutsThreshold)};
 }
 
 constexpr const char* kRestartFile = run_layout::kColumnRestartFile;
@@ -551,6 +577,7 @@ FluidPlan submerge_column(const CaseSpec& spec, LammpsSession& lmp, bool& needs_
   balance_submerged(lmp, plan);
   lmp.commands({std::string("unfix ") + kEndWallFix, tank_end_wall_command(spec, dem, plan),
                 "timestep " + num(plan.dt_dem), plan.fix_command});
+  lmp.commands(psm_cuts_commands(lmp, geo, plan));
   needs_setup = true;
   const long long steps =
       std::llround(spec.water.rest_tau_c * geo.tau_c / plan.dt_dem / plan.substeps) * plan.substeps;
@@ -604,7 +631,15 @@ std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm co
   for (const std::string& c : wall_commands(spec, geo, wall_dem, sc, spec.walls.friction_deg))
     if (!defines_fix(c, kGateFix) && !(plan && defines_fix(c, kEndWallFix))) lmp->command(c);
   lmp->commands({sc.gravity, sc.guard, "thermo 1000000"});
-  if (plan) {
+  // Submerged, the same rank count: the cuts the run had when the checkpoint was written (fix
+  // runout/psm_cuts moved them since the start) and the cost ratio it used, so that the resumed run
+  // continues as the uninterrupted one; another rank count starts from cuts of equal cost now.
+  const nlohmann::json& m = ckpt.manifest;
+  const bool same_cuts =
+      plan && m.contains("x_cuts") && m.at("x_cuts").size() + 1 == std::size_t(lmp->ranks());
+  if (same_cuts) {
+    balance_at(*lmp, m.at("x_cuts").get<std::vector<double>>());
+  } else if (plan) {
     balance_submerged(*lmp, *plan);
   } else {
     balance_ranks(*lmp);
@@ -612,6 +647,8 @@ std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm co
   if (plan) {
     lmp->commands(
         {tank_end_wall_command(spec, dem, *plan), "timestep " + num(plan->dt_dem), plan->fix_command});
+    lmp->commands(psm_cuts_commands(*lmp, geo, *plan,
+                                    same_cuts ? m.value("cuts_ratio", kGrainInColumns) : kGrainInColumns));
     restore_coupling(*lmp, ckpt);
   }
   const std::vector<std::string> expected = ckpt.manifest.at("fixes").get<std::vector<std::string>>();
