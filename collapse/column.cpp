@@ -187,13 +187,16 @@ void balance_submerged(LammpsSession& lmp, const FluidPlan& plan) {
   balance_at(lmp, fractions);
 }
 
-/// Several ranks, submerged: the cuts re-set during the run by measured cost as the column spreads (fix
+/// Several ranks, submerged: the cuts re-set during the run by cost as the column spreads (fix
 /// runout/psm_cuts: no `balance` command, so no re-init and no further conversion of the walls' Tsuji
 /// damping), every kCutsIntervalTauC, when the predicted max/mean rank cost exceeds kCutsThreshold. Defined
 /// right after the coupling fix (its ID "fluid"), after the pair style. Documented constants: 0.1 tau_c is
 /// 358 fluid steps of the paper column, against a re-set that moves the whole lattice once (fix lbm/psm's
-/// follow_cuts, ~ a few fluid steps); 1.05 is LAMMPS's own example threshold for fix balance. Nothing on one
-/// rank.
+/// follow_cuts, ~ a few fluid steps); 1.05 is LAMMPS's own example threshold for fix balance. The grain's
+/// cost in columns stays kGrainInColumns (`measure no`): the fix measures it (CPU time, logged; 1.56 on the
+/// paper column, docs/PERFORMANCE.md) but a ratio taken from timers made two 2-rank runs of the same case
+/// differ at round-off under load (CheckpointResume.SubmergedRunOnTwoRanks... failed with it), and runs must
+/// be reproducible and resume bit-identically. Nothing on one rank.
 constexpr double kCutsIntervalTauC = 0.1;
 constexpr double kCutsThreshold = 1.05;
 
@@ -202,8 +205,10 @@ std::vector<std::string> psm_cuts_commands(const LammpsSession& lmp, const CaseG
                                            const FluidPlan& plan, double ratio = kGrainInColumns) {
   if (lmp.ranks() == 1) return {};
   const long long every = std::max(1LL, std::llround(kCutsIntervalTauC * geo.tau_c / plan.dt_dem));
-  return {"fix cuts all runout/psm_cuts every " + std::to_string(every) + " fluid fluid ratio " + num(ratio) +
-          " threshold " + num(kCutsThreshold)};
+  // timer full: the CPU times the fix measures by (no effect on the dynamics).
+  return {"timer full", "fix cuts all runout/psm_cuts every " + std::to_string(every) +
+                            " fluid fluid ratio " + num(ratio) + " threshold " + num(kCutsThreshold) +
+                            " measure no"};
 }
 
 constexpr const char* kRestartFile = run_layout::kColumnRestartFile;

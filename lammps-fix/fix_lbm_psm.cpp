@@ -250,7 +250,11 @@ void FixLbmPsm::post_force(int /*vflag*/) {
   timers_.exchange_s += since(t0);
 }
 
-void FixLbmPsm::end_of_step() { fluid_step(); }
+void FixLbmPsm::end_of_step() {
+  const double cpu0 = process_cpu_s();
+  fluid_step();
+  timers_.step_cpu_s += process_cpu_s() - cpu0;
+}
 
 void FixLbmPsm::fluid_step() {
   follow_cuts();  // fix balance during the run

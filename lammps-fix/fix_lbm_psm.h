@@ -70,6 +70,7 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
     // CPU seconds of the process in the mapping and in Solver::step (not saved by checkpoints; fix
     // runout/psm_cuts reads them: the work, whatever else the machine runs).
     double mapping_cpu_s = 0.0, fluid_cpu_s = 0.0;
+    double step_cpu_s = 0.0;  // the whole coupled step (end_of_step: mapping, fluid, halo, loads, comm)
   };
 
   // For the program that owns the LAMMPS instance (the collapse driver, tests, the benchmark).

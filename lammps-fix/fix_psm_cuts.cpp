@@ -82,7 +82,7 @@ FixPsmCuts::FixPsmCuts(LAMMPS* lmp, int narg, char** arg) : Fix(lmp, narg, arg) 
   box_change = BOX_CHANGE_DOMAIN;
 }
 
-int FixPsmCuts::setmask() { return FixConst::PRE_EXCHANGE; }
+int FixPsmCuts::setmask() { return FixConst::PRE_EXCHANGE | FixConst::POST_RUN; }
 
 void FixPsmCuts::init() {
   const int f = modify->find_fix(fluid_id_);
@@ -93,6 +93,10 @@ void FixPsmCuts::init() {
   const int history = modify->find_fix("NEIGH_HISTORY_GRANULAR");
   if (history >= 0 && modify->find_fix(id) < history)
     error->all(FLERR, std::string("fix runout/psm_cuts must be defined after the pair style"));
+  // This LAMMPS's timers record CPU time at level full only (`timer full`; normal records wall time alone).
+  if (!timer->has_full())
+    error->all(FLERR, std::string("fix runout/psm_cuts needs `timer full` (the CPU times of pair, neighbour "
+                                  "and fixes it measures the grains' cost by)"));
   if (comm->layout == Comm::LAYOUT_TILED || comm->procgrid[1] != 1 || comm->procgrid[2] != 1)
     error->all(FLERR, std::string("fix runout/psm_cuts needs a Px x 1 x 1 processor grid of bricks"));
 }
@@ -101,10 +105,19 @@ void FixPsmCuts::read_timers(double& grain_s, double& fluid_s) const {
   const FixLbmPsm::Timers& t = fluid_->timers();
   // CPU time, not wall time: on a shared machine the wall time of a part holds whatever the scheduler gave
   // to other processes meanwhile (on small_wet under load the ratio read off wall times swung by a factor
-  // 10 between intervals). The pair and neighbour parts do no MPI (no waiting in them).
-  grain_s = t.mapping_cpu_s + timer->get_cpu(Timer::PAIR) + timer->get_cpu(Timer::NEIGH);
+  // 10 between intervals). A grain's work: the mapping and everything LAMMPS times as pair, neighbour and
+  // fixes (integration, walls, gravity, the loads added each step) less the coupled step's own time (the
+  // fluid step and its messages, fix lbm/psm's end_of_step). Pair, neighbour and these fixes do no MPI.
+  // LAMMPS's timers restart at every run command: the finished runs' readings are kept (post_run).
+  grain_s = t.mapping_cpu_s - t.step_cpu_s + lammps_cpu_done_ + lammps_cpu_now();
   fluid_s = t.fluid_cpu_s;
 }
+
+double FixPsmCuts::lammps_cpu_now() const {
+  return timer->get_cpu(Timer::PAIR) + timer->get_cpu(Timer::NEIGH) + timer->get_cpu(Timer::MODIFY);
+}
+
+void FixPsmCuts::post_run() { lammps_cpu_done_ += lammps_cpu_now(); }
 
 void FixPsmCuts::setup_pre_exchange() {
   // The interval starts here; no re-set at a setup (the cuts of the run's start are the caller's).
@@ -165,8 +178,7 @@ void FixPsmCuts::check_cuts() {
   // 2. This rank's seconds over the interval: grain work per owned grain, fluid work per stepped column.
   double grain_s = 0.0, fluid_s = 0.0;
   read_timers(grain_s, fluid_s);
-  // LAMMPS's timers restart at each run's setup: a reading below the interval's start is the new run's.
-  mine[nx] = grain_s >= grain_s0_ ? grain_s - grain_s0_ : grain_s;
+  mine[nx] = grain_s - grain_s0_;
   mine[nx + 1] = fluid_s - fluid_s0_;
   mine[nx + 2] = static_cast<double>(owned);
   mine[nx + 3] = fluid_->prepared() ? fluid_->solver().nx() : 0.0;

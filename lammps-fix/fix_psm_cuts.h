@@ -19,10 +19,11 @@
 // (hysteresis): cuts that follow the grains at a fixed ratio are a function of the state, so that the same
 // run on the same rank count gives the same result twice; a ratio read off the timers at each check would
 // not. Re-sets and ratio changes are written to the LAMMPS log.
-// measure no keeps R for the whole run (tests: cuts that depend on the grains alone). Default threshold 1.05.
-// One rank: nothing to do (runout defines the fix on several ranks only).
-// LAMMPS headers used: fix.h, comm.h (xsplit, layout), domain.h (set_local_box), timer.h, modify.h, atom.h,
-// neighbor.h, error.h; irregular.h is not installed, so atoms migrate by the step's own comm->exchange.
+// Needs `timer full` (this LAMMPS records CPU times at that level only). measure no keeps R for the whole run
+// (tests: cuts that depend on the grains alone). Default threshold 1.05. One rank: nothing to do (runout
+// defines the fix on several ranks only). LAMMPS headers used: fix.h, comm.h (xsplit, layout), domain.h
+// (set_local_box), timer.h, modify.h, atom.h, neighbor.h, error.h; irregular.h is not installed, so atoms
+// migrate by the step's own comm->exchange.
 #pragma once
 
 #include <string>
@@ -41,6 +42,7 @@ class FixPsmCuts : public LAMMPS_NS::Fix {
   void init() override;
   void setup_pre_exchange() override;
   void pre_exchange() override;
+  void post_run() override;
 
   /// What the re-sets did so far (the same on every rank).
   struct Stats {
@@ -65,6 +67,8 @@ class FixPsmCuts : public LAMMPS_NS::Fix {
   void check_cuts();
   /// This rank's grain CPU seconds (lbm/psm mapping, LAMMPS pair + neighbour) and fluid CPU seconds now.
   void read_timers(double& grain_s, double& fluid_s) const;
+  /// LAMMPS's pair + neighbour + fix CPU seconds of the current run.
+  double lammps_cpu_now() const;
 
   int every_ = 0;
   double threshold_ = 1.05;
@@ -74,6 +78,7 @@ class FixPsmCuts : public LAMMPS_NS::Fix {
   FixLbmPsm* fluid_ = nullptr;  // owned by LAMMPS's Modify
   std::string fluid_id_;
   double grain_s0_ = 0.0, fluid_s0_ = 0.0;  // timers at the start of the interval
+  double lammps_cpu_done_ = 0.0;            // lammps_cpu_now() summed over the finished runs
   double measured_[4] = {};  // rank 0: grain s, fluid s, grains, columns summed over ranks and intervals
   Stats stats_;
 };

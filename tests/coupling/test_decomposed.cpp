@@ -207,6 +207,7 @@ TEST(Decomposed, CutsReSetByCostDuringTheRunFollowTheGrains) {
   if (ranks == 1) GTEST_SKIP() << "several ranks only";
   const testing::SceneSpec s = scene_spec();
   testing::CoupledScene split(s);
+  split.lmp().command("timer full");
   split.lmp().command("fix cuts all runout/psm_cuts every 20 fluid fluid ratio 20 threshold 1.01 measure no");
   std::unique_ptr<testing::CoupledScene> whole;
   if (rank == 0) whole = std::make_unique<testing::CoupledScene>(s, MPI_COMM_SELF);
@@ -313,6 +314,7 @@ TEST(Decomposed, CutsReSetDuringAWallContactKeepTheCasesRestitution) {
                                "yplane " + num(kWallY) + " NULL"));
   lmp.command("fix fluid all lbm/psm dx " + num(kDx) + " size 96 40 origin 0 0 nu " + num(nu) + " substeps " +
               std::to_string(kSubsteps));
+  lmp.command("timer full");
   lmp.command("fix cuts all runout/psm_cuts every 20 fluid fluid ratio 50 threshold 1.01 measure no");
   lmp.command("velocity all set 10 0 0");
   lmp.command("group bouncer id 1");
