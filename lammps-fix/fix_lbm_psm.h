@@ -140,7 +140,7 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   void fail(const std::string& message, bool this_rank_only = false);
   void fluid_step();
   /// Several ranks: this rank's columns from LAMMPS's subdomain cuts; sets config.nx and its ghost columns.
-  /// Refuses what the decomposition does not support (grid, coupling, periodic x, an empty block).
+  /// Refuses what the decomposition does not support (grid, periodic x, an empty block).
   void decompose(lbm::SolverConfig& config);
   /// Collective: when LAMMPS's cuts moved (balance, fix balance, change_box), the blocks follow them.
   void follow_cuts();
@@ -150,6 +150,10 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   void exchange_halo(int part);
   /// PSM or moving interpolated bounce-back discs on s, as the keyword coupling says.
   void enable_coupling(lbm::Solver& s) const;
+  /// The key of a disc in the ibb field (IbbField::add_disc): its tag, so that a refilled node takes the
+  /// velocity of the disc that covered it whatever order the atoms come in (on several ranks it changes
+  /// whenever atoms migrate or ghosts are rebuilt, on any rank count at every LAMMPS atom sort).
+  static long ibb_key(long tag) { return tag; }
 
   LbmPsmParams params_;
   LbmPsmSetup setup_;

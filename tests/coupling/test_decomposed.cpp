@@ -1,9 +1,9 @@
-// fix lbm/psm on several MPI ranks (issue 17): run under mpirun with 2 or 4 ranks (ctest does), the same
-// scene decomposed over MPI_COMM_WORLD and whole on rank 0 alone (MPI_COMM_SELF). The lattice update is the
-// same arithmetic per cell, the loads of a disc on two ranks the same terms summed in another order: the
-// two runs agree to round-off, step by step (the total momentum of fluid, grains and the impulse the
-// coupling still owes) and at the end (every population, every grain), across a `balance` halfway that
-// moves the cuts.
+// fix lbm/psm on several MPI ranks (issue 17), both couplings (psm, ibb): run under mpirun with 2 or 4 ranks
+// (ctest does), the same scene decomposed over MPI_COMM_WORLD and whole on rank 0 alone (MPI_COMM_SELF). The
+// lattice update is the same arithmetic per cell, the loads of a disc on two ranks the same terms summed in
+// another order: the two runs agree to round-off, step by step (the total momentum of fluid, grains and the
+// impulse the coupling still owes) and at the end (every population, every grain), across a `balance` halfway
+// that moves the cuts.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "atom.h"
 #include "case/case_spec.hpp"
 #include "case/contact_law.hpp"
 #include "collapse/column.hpp"
@@ -46,20 +47,18 @@ testing::SceneSpec scene_spec() {
   return s;
 }
 
-TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
+// Runs the scene decomposed and whole (rank 0) for 120 fluid steps with a `balance` halfway and asserts the
+// round-off agreement below; prepare sets the grains' velocities (and anything else) in both.
+void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testing::CoupledScene&),
+                             const char* what) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  const testing::SceneSpec s = scene_spec();
   testing::CoupledScene split(s);
   std::unique_ptr<testing::CoupledScene> whole;
   if (rank == 0) whole = std::make_unique<testing::CoupledScene>(s, MPI_COMM_SELF);
-  const auto set_velocities = [](testing::CoupledScene& sc) {
-    sc.lmp().command("velocity all set 0.015 -0.005 0");  // lattice velocity 0.05: across a cut in ~20 steps
-    sc.lmp().command("set atom 2 omega 0 0 40");
-  };
-  set_velocities(split);
-  if (whole) set_velocities(*whole);
+  prepare(split);
+  if (whole) prepare(*whole);
   EXPECT_EQ(split.fix().decomposed(), ranks > 1);
   split.run(0);
   if (whole) whole->run(0);
@@ -112,15 +111,46 @@ TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
   }
   // Round-off: 4e-16 per step in the lbmcore block test (vector against scalar FMA contraction at the
   // cuts); measured here 3e-15 (momentum), 1e-15 (grain velocity), 2e-18 m, 6e-16 (populations) at 2 and 4
-  // ranks after 120 coupled steps. The bounds leave a factor ~100 for another CPU's contraction choices.
+  // ranks after 120 coupled steps (ibb: 3.6e-15, 3.5e-15, 3.5e-18 m, 6e-16; its lever arms to the wall points
+  // are also rounded from the block's coordinates). The bounds leave a factor ~100 for another CPU's
+  // contraction choices.
   EXPECT_LT(worst_momentum / scale, 1e-12);
   EXPECT_LT(worst_v / vscale, 1e-12);
   EXPECT_LT(worst_x, 1e-15);  // [m], a grain is 6e-4 across
   EXPECT_LT(worst_f, 1e-13);
   std::printf(
-      "%d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position %.3g m, "
-      "population %.3g\n",
-      ranks, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+      "%s, %d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position "
+      "%.3g m, population %.3g\n",
+      what, ranks, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+}
+
+void set_velocities(testing::CoupledScene& sc) {
+  sc.lmp().command("velocity all set 0.015 -0.005 0");  // lattice velocity 0.05: across a cut in ~20 steps
+  sc.lmp().command("set atom 2 omega 0 0 40");
+}
+
+TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
+  expect_matches_one_rank(scene_spec(), set_velocities, "psm");
+}
+
+// The authors' coupling (interpolated bounce-back, hydrodynamic radius 0.85, ibb.hpp) across the cuts: the
+// same discs, and one more sliding along the base across the cut at column 48 (2 and 4 ranks) with its
+// hydrodynamic surface 0.6 cells above the wall, where the narrow-gap rule holds the links under it (its
+// vertical force is cancelled: no contacts here). What crosses a cut besides psm's halo: the edge column's
+// 9 populations before the refill of the uncovered nodes (their neighbours' density), the 3 crossing ones
+// after it, and the discs on the ghost columns.
+TEST(Decomposed, IbbMatchesOneRankStepByStepAndAtTheEnd) {
+  testing::SceneSpec s = scene_spec();
+  s.extra_fix_words = "coupling ibb hradius 0.85";
+  s.discs.push_back({46e-4, 4e-4, 4e-4});
+  expect_matches_one_rank(
+      s,
+      [](testing::CoupledScene& sc) {
+        set_velocities(sc);
+        sc.lmp().commands(
+            {"group base id 6", "velocity base set 0.015 0 0", "fix slide base setforce NULL 0 NULL"});
+      },
+      "ibb");
 }
 
 // A run restored between two fluid steps (a checkpoint's lattice and state, as the collapse does at its
@@ -129,15 +159,10 @@ TEST(Decomposed, MatchesOneRankStepByStepAndAtTheEnd) {
 // checkpoint does; the decomposed fix takes its block and the loads still to be applied. Before the fix in
 // restore(), the setup's post_neighbor zeroed every stored load on several ranks (the grains went without
 // their hydrodynamic load for the rest of the fluid interval: here 3 of 5 DEM steps).
-TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
+void expect_restore_continues(const testing::SceneSpec& s, const char* what) {
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  const testing::SceneSpec s = scene_spec();
-  const auto set_velocities = [](testing::CoupledScene& sc) {
-    sc.lmp().command("velocity all set 0.015 -0.005 0");
-    sc.lmp().command("set atom 2 omega 0 0 40");
-  };
   testing::CoupledScene whole(s, MPI_COMM_SELF);  // on every rank: the saved run
   set_velocities(whole);
   whole.run(0);
@@ -186,8 +211,79 @@ TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
   // steps the grains' velocities were off by 6e-3 relative (measured at 2 ranks).
   EXPECT_LT(worst_v / vscale, 1e-12);
   EXPECT_LT(worst_f, 1e-13);
-  std::printf("restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n", ranks,
-              worst_v / vscale, worst_f);
+  std::printf("%s, restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n",
+              what, ranks, worst_v / vscale, worst_f);
+}
+
+TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
+  expect_restore_continues(scene_spec(), "psm");
+}
+
+// ibb: the restored blocks rebuild the saved step's solid nodes from the saved discs (keyed by tag), so that
+// the first step after the restore covers and refills as the uninterrupted run does.
+TEST(Decomposed, IbbRestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
+  testing::SceneSpec s = scene_spec();
+  s.extra_fix_words = "coupling ibb hradius 0.85";
+  expect_restore_continues(s, "ibb");
+}
+
+// The settling disc of tests/coupling/test_settling.cpp (radius 1 mm, hydrodynamic 0.8 mm, 1008 kg/m^3 in
+// water, Re ~ 20, 4 cells per hydrodynamic radius, tau 0.6, 10 sub-steps, a 40 x 30 D_h closed tank) released
+// on the middle cut of 2 and 4 slabs, so that it spans two blocks all the way down: its terminal velocity and
+// its drag are those of the same disc on one rank to round-off (a single laminar disc amplifies no
+// round-off), and the drag balances the buoyant weight at the end. Compared: the speed every 0.1 s of 2 s.
+TEST(Decomposed, SettlingDiscOnACutReachesTheOneRankTerminalVelocity) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  constexpr double kRadius = 1e-3, kDensity = 1008.0, kG = 9.81, kRhoWater = 1000.0;
+  constexpr double kPi = 3.14159265358979323846;
+  const double d_h = 2.0 * 0.8 * kRadius;
+  testing::SceneSpec s;
+  s.width = 40.0 * d_h;
+  s.height = 30.0 * d_h;
+  s.dx = 2e-4;
+  s.tau = 0.6;
+  s.substeps = 10;
+  s.gravity = kG;
+  s.grain_density = kDensity;
+  s.x_slabs = true;
+  s.discs = {{0.5 * s.width, s.height - 4.0 * d_h, kRadius}};
+  testing::CoupledScene split(s);
+  std::unique_ptr<testing::CoupledScene> whole;
+  if (rank == 0) whole = std::make_unique<testing::CoupledScene>(s, MPI_COMM_SELF);
+  EXPECT_EQ(split.fix().decomposed(), ranks > 1);
+  split.run(0);
+  if (whole) whole->run(0);
+  const long long chunk = std::llround(0.1 / split.fix().dt_fluid()) * s.substeps;
+  double worst = 0.0, speed = 0.0, speed_whole = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    split.run(chunk);
+    const GrainState g = split.lmp().gather();
+    if (!whole) continue;
+    whole->run(chunk);
+    const GrainState h = whole->lmp().gather();
+    speed = -g.vy[0];
+    speed_whole = -h.vy[0];
+    worst = std::max(worst, std::abs(speed - speed_whole));
+  }
+  // The drag on the disc: its owner's stored load, summed over the ranks (0 on the others).
+  LAMMPS_NS::Atom& atoms = *split.lmp().lammps()->atom;
+  const int local = atoms.map(1);
+  const double drag_here = local >= 0 && local < atoms.nlocal ? split.fix().load_of(1).fy : 0.0;
+  double drag = 0.0;
+  MPI_Allreduce(&drag_here, &drag, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  if (rank != 0) return;
+  const double buoyant_weight = (kDensity - kRhoWater) * kPi * kRadius * kRadius * kG;
+  std::printf(
+      "settling on a cut, %d ranks: U = %.6g m/s (1 rank %.6g), worst difference %.3g relative; "
+      "drag / buoyant weight %.5f (1 rank %.5f)\n",
+      ranks, speed, speed_whole, worst / speed_whole, drag / buoyant_weight,
+      whole->fix().load_of(1).fy / buoyant_weight);
+  EXPECT_GT(speed_whole, 1e-3);           // it settles: Re ~ 20 means ~0.012 m/s
+  EXPECT_LT(worst / speed_whole, 1e-12);  // round-off, as in MatchesOneRankStepByStepAndAtTheEnd
+  EXPECT_NEAR(drag / whole->fix().load_of(1).fy, 1.0, 1e-10);
+  EXPECT_NEAR(drag / buoyant_weight, 1.0, 0.02);  // terminal: the drag carries the buoyant weight
 }
 
 FixPsmCuts& cuts_fix(LammpsSession& lmp) {
