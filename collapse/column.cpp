@@ -656,8 +656,15 @@ std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm co
                                     same_cuts ? m.value("cuts_ratio", kGrainInColumns) : kGrainInColumns));
     restore_coupling(*lmp, ckpt);
   }
-  const std::vector<std::string> expected = ckpt.manifest.at("fixes").get<std::vector<std::string>>();
-  const std::vector<std::string> have = fix_list(*lmp);
+  // fix runout/psm_cuts exists on several ranks only and holds no state of the run's (its cuts and ratio are
+  // in the manifest): a checkpoint of another rank count (--other-ranks) may lack it or have it.
+  const auto without_cuts = [](std::vector<std::string> fixes) {
+    fixes.erase(std::remove(fixes.begin(), fixes.end(), "cuts runout/psm_cuts"), fixes.end());
+    return fixes;
+  };
+  const std::vector<std::string> expected =
+      without_cuts(ckpt.manifest.at("fixes").get<std::vector<std::string>>());
+  const std::vector<std::string> have = without_cuts(fix_list(*lmp));
   if (have != expected) {
     std::string a, b;
     for (const auto& f : expected) a += (a.empty() ? "" : ", ") + f;
