@@ -57,6 +57,17 @@ void disc_at(long s, double& cx, double& cy) {
   cy = 9.7;
 }
 
+/// One halo part across every cut of a row of blocks, both ways (what the fix's MPI messages carry).
+void exchange_halos(std::vector<std::unique_ptr<Solver>>& blocks, Solver::HaloPart part,
+                    std::vector<double>& buf) {
+  for (std::size_t b = 0; b + 1 < blocks.size(); ++b) {
+    blocks[b]->pack_halo(Side::kRight, part, buf.data());
+    blocks[b + 1]->unpack_halo(Side::kLeft, part, buf.data());
+    blocks[b + 1]->pack_halo(Side::kLeft, part, buf.data());
+    blocks[b]->unpack_halo(Side::kRight, part, buf.data());
+  }
+}
+
 TEST_P(Decomposition, BlocksMatchTheUndividedLattice) {
   const Case c = GetParam();
   const SolverConfig cfg = base_config(c);
@@ -90,14 +101,7 @@ TEST_P(Decomposition, BlocksMatchTheUndividedLattice) {
 
   const int n = blocks[0]->halo_size();
   std::vector<double> buf(static_cast<std::size_t>(n));
-  const auto exchange = [&](Solver::HaloPart part) {
-    for (int b = 0; b + 1 < nb; ++b) {
-      blocks[b]->pack_halo(Side::kRight, part, buf.data());
-      blocks[b + 1]->unpack_halo(Side::kLeft, part, buf.data());
-      blocks[b + 1]->pack_halo(Side::kLeft, part, buf.data());
-      blocks[b]->unpack_halo(Side::kRight, part, buf.data());
-    }
-  };
+  const auto exchange = [&](Solver::HaloPart part) { exchange_halos(blocks, part, buf); };
   double worst = 0.0, worst_load = 0.0;
   long differing = 0;
   for (long step = 0; step < 60; ++step) {
@@ -200,14 +204,7 @@ TEST(IbbDecomposition, BlocksMatchTheUndividedLattice) {
                              {3, 27.4 + 0.02 * t, 3.3, 3.0, 0.02, 0.0, -0.003}};
   };
   std::vector<double> buf(static_cast<std::size_t>(blocks[0]->halo_size(Solver::HaloPart::kWhole)));
-  const auto exchange = [&](Solver::HaloPart part) {
-    for (int b = 0; b + 1 < nb; ++b) {
-      blocks[b]->pack_halo(Side::kRight, part, buf.data());
-      blocks[b + 1]->unpack_halo(Side::kLeft, part, buf.data());
-      blocks[b + 1]->pack_halo(Side::kLeft, part, buf.data());
-      blocks[b]->unpack_halo(Side::kRight, part, buf.data());
-    }
-  };
+  const auto exchange = [&](Solver::HaloPart part) { exchange_halos(blocks, part, buf); };
   double worst_load = 0.0, worst_exchange = 0.0;
   long whole_refilled = 0, whole_covered = 0, cut_refills = 0;
   constexpr long kSteps = 60;

@@ -47,6 +47,28 @@ testing::SceneSpec scene_spec() {
   return s;
 }
 
+/// How far a decomposed run's end state lies from the whole run's: grain velocities relative to the largest
+/// speed, positions [m], populations (rank 0, the gathered lattice `a` against the whole run's `b`).
+struct EndStateDifference {
+  double velocity = 0.0, position = 0.0, population = 0.0;
+};
+EndStateDifference end_state_difference(const GrainState& g, const GrainState& h, const lbm::Solver& a,
+                                        const lbm::Solver& b) {
+  EndStateDifference d;
+  double vscale = 0.0;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    vscale = std::max(vscale, std::hypot(h.vx[i], h.vy[i]));
+    d.velocity = std::max({d.velocity, std::abs(g.vx[i] - h.vx[i]), std::abs(g.vy[i] - h.vy[i])});
+    d.position = std::max({d.position, std::abs(g.x[i] - h.x[i]), std::abs(g.y[i] - h.y[i])});
+  }
+  d.velocity /= vscale;
+  for (int j = 0; j < b.ny(); ++j)
+    for (int i = 0; i < b.nx(); ++i)
+      for (int q = 0; q < 9; ++q)
+        d.population = std::max(d.population, std::abs(a.population(q, i, j) - b.population(q, i, j)));
+  return d;
+}
+
 // Runs the scene decomposed and whole (rank 0) for 120 fluid steps with a `balance` halfway and asserts the
 // round-off agreement below; prepare sets the grains' velocities (and anything else) in both.
 void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testing::CoupledScene&),
@@ -91,20 +113,11 @@ void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testin
   if (rank != 0) return;
   const GrainState h = whole->lmp().gather();
   ASSERT_EQ(g.size(), h.size());
-  double worst_v = 0.0, vscale = 0.0, worst_x = 0.0;
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    vscale = std::max(vscale, std::hypot(h.vx[i], h.vy[i]));
-    worst_v = std::max({worst_v, std::abs(g.vx[i] - h.vx[i]), std::abs(g.vy[i] - h.vy[i])});
-    worst_x = std::max({worst_x, std::abs(g.x[i] - h.x[i]), std::abs(g.y[i] - h.y[i])});
-  }
   const lbm::Solver& a = split.fix().lattice();
   const lbm::Solver& b = whole->fix().solver();
   ASSERT_EQ(a.nx(), b.nx());
-  double worst_f = 0.0;
-  for (int j = 0; j < b.ny(); ++j)
-    for (int i = 0; i < b.nx(); ++i)
-      for (int q = 0; q < 9; ++q)
-        worst_f = std::max(worst_f, std::abs(a.population(q, i, j) - b.population(q, i, j)));
+  const EndStateDifference d = end_state_difference(g, h, a, b);
+  const double worst_v = d.velocity, worst_x = d.position, worst_f = d.population;
   EXPECT_EQ(a.step_count(), b.step_count());
   if (ranks > 1) {
     EXPECT_GT(moved, 0) << "balance did not move the blocks";
@@ -115,13 +128,13 @@ void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testin
   // are also rounded from the block's coordinates). The bounds leave a factor ~100 for another CPU's
   // contraction choices.
   EXPECT_LT(worst_momentum / scale, 1e-12);
-  EXPECT_LT(worst_v / vscale, 1e-12);
+  EXPECT_LT(worst_v, 1e-12);
   EXPECT_LT(worst_x, 1e-15);  // [m], a grain is 6e-4 across
   EXPECT_LT(worst_f, 1e-13);
   std::printf(
       "%s, %d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position "
       "%.3g m, population %.3g\n",
-      what, ranks, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+      what, ranks, worst_momentum / scale, worst_v, worst_x, worst_f);
 }
 
 void set_velocities(testing::CoupledScene& sc) {
@@ -195,24 +208,14 @@ void expect_restore_continues(const testing::SceneSpec& s, const char* what) {
   restored.fix().gather_lattice();
   if (rank != 0) return;
   ASSERT_EQ(a.size(), b.size());
-  double worst_v = 0.0, vscale = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    vscale = std::max(vscale, std::hypot(b.vx[i], b.vy[i]));
-    worst_v = std::max({worst_v, std::abs(a.vx[i] - b.vx[i]), std::abs(a.vy[i] - b.vy[i])});
-  }
-  const lbm::Solver& la = restored.fix().lattice();
-  const lbm::Solver& lb = whole.fix().solver();
-  double worst_f = 0.0;
-  for (int j = 0; j < lb.ny(); ++j)
-    for (int i = 0; i < lb.nx(); ++i)
-      for (int q = 0; q < 9; ++q)
-        worst_f = std::max(worst_f, std::abs(la.population(q, i, j) - lb.population(q, i, j)));
+  const EndStateDifference d = end_state_difference(a, b, restored.fix().lattice(), whole.fix().solver());
+  const double worst_v = d.velocity, worst_f = d.population;
   // Round-off as in MatchesOneRankStepByStepAndAtTheEnd (same bounds). Without the stored loads for 3 DEM
   // steps the grains' velocities were off by 6e-3 relative (measured at 2 ranks).
-  EXPECT_LT(worst_v / vscale, 1e-12);
+  EXPECT_LT(worst_v, 1e-12);
   EXPECT_LT(worst_f, 1e-13);
   std::printf("%s, restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n",
-              what, ranks, worst_v / vscale, worst_f);
+              what, ranks, worst_v, worst_f);
 }
 
 TEST(Decomposed, RestoredBetweenFluidStepsContinuesAsTheUninterruptedRun) {
@@ -354,30 +357,21 @@ TEST(Decomposed, CutsReSetByCostDuringTheRunFollowTheGrains) {
   if (rank != 0) return;
   const GrainState h = whole->lmp().gather();
   ASSERT_EQ(g.size(), h.size());
-  double worst_v = 0.0, vscale = 0.0, worst_x = 0.0;
-  for (std::size_t i = 0; i < g.size(); ++i) {
-    vscale = std::max(vscale, std::hypot(h.vx[i], h.vy[i]));
-    worst_v = std::max({worst_v, std::abs(g.vx[i] - h.vx[i]), std::abs(g.vy[i] - h.vy[i])});
-    worst_x = std::max({worst_x, std::abs(g.x[i] - h.x[i]), std::abs(g.y[i] - h.y[i])});
-  }
   const lbm::Solver& a = split.fix().lattice();
   const lbm::Solver& b = whole->fix().solver();
   ASSERT_EQ(a.nx(), b.nx());
-  double worst_f = 0.0;
-  for (int j = 0; j < b.ny(); ++j)
-    for (int i = 0; i < b.nx(); ++i)
-      for (int q = 0; q < 9; ++q)
-        worst_f = std::max(worst_f, std::abs(a.population(q, i, j) - b.population(q, i, j)));
+  const EndStateDifference d = end_state_difference(g, h, a, b);
+  const double worst_v = d.velocity, worst_x = d.position, worst_f = d.population;
   EXPECT_EQ(a.step_count(), b.step_count());
   // The bounds of MatchesOneRankStepByStepAndAtTheEnd.
   EXPECT_LT(worst_momentum / scale, 1e-12);
-  EXPECT_LT(worst_v / vscale, 1e-12);
+  EXPECT_LT(worst_v, 1e-12);
   EXPECT_LT(worst_x, 1e-15);
   EXPECT_LT(worst_f, 1e-13);
   std::printf(
       "%d ranks, %ld re-sets of the cuts, vs 1 rank: momentum %.3g relative (worst step), grain velocity "
       "%.3g relative, position %.3g m, population %.3g\n",
-      ranks, resets, worst_momentum / scale, worst_v / vscale, worst_x, worst_f);
+      ranks, resets, worst_momentum / scale, worst_v, worst_x, worst_f);
 }
 
 // A re-set of the cuts is no LAMMPS init: the wall fix's Tsuji damping is not converted again, and a disc
