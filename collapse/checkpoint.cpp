@@ -5,6 +5,7 @@
 #include <chrono>
 #include <fstream>
 
+#include "collapse/column.hpp"
 #include "collapse/lammps_session.hpp"
 #include "collapse/submerged.hpp"
 #include "comm.h"
@@ -78,12 +79,9 @@ FixLbmPsm::State coupling_from(const json& j) {
   }
 }
 
-}  // namespace
-
-namespace {
 const FixPsmCuts* find_psm_cuts(LammpsSession& lmp) {
   auto* modify = lmp.lammps()->modify;
-  const int i = modify->find_fix("cuts");
+  const int i = modify->find_fix(kPsmCutsFix);
   return i >= 0 ? dynamic_cast<const FixPsmCuts*>(modify->fix[i]) : nullptr;
 }
 }  // namespace

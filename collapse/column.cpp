@@ -139,22 +139,15 @@ void balance_ranks(LammpsSession& lmp) {
   lmp.commands({"balance 1.05 shift x 20 1.02", "fix balance all balance 1000 1.05 shift x 20 1.02"});
 }
 
-/// Several ranks, submerged: the grain-count cuts of balance_ranks leave the water-only end of the tank to
-/// the last rank, while the fluid is most of a coupled step. Static x cuts that give every rank the same
-/// cost instead, counting a lattice column as 1 and a grain as kGrainInColumns columns (below), and no
-/// dynamic grain balancing; fix lbm/psm follows the cuts, and fix runout/psm_cuts re-sets them during the
-/// run. Before the coupling fix: the collapse runs in the instance rebuilt from the t = 0 checkpoint
-/// (resume_instance), so its cuts are those of the final box.
-/// (The first ratio, 1.5, came from the 1-rank breakdown: DEM + mapping 6.2 ms for 1,281 grains against
-/// fluid 7.2 ms for 2,236 columns per fluid step, docs/PERFORMANCE.md, issue 17.)
-/// The grain/column cost ratio of the static cuts, and the one fix runout/psm_cuts starts from. 3, not the
-/// 1.5 above: the 1-rank breakdown puts the PSM collision of the covered cells in the fluid's time, so 1.5
-/// counted a grain's mapping and DEM only. Fitted to the 2-rank breakdown of the paper column (quiet machine,
-/// 2026-12-22; docs/PERFORMANCE.md): fluid time per fluid step = a x columns + b x grains over the two ranks
-/// (768 columns and ~880 grains; 1,470 and ~400) gives a = 1.55 us per column and b = 1.21 us per grain of
-/// PSM excess; with mapping 1.50 and DEM 1.97 us per grain (1 rank), a grain costs 4.68 us = 3.0 columns.
-/// Measured side by side (bench coupled, 1 tau_c, quiet): 2-rank speed-up 1.67 with 3.0, 1.65 with 2.25, 1.60
-/// with 1.5.
+/// The grain/column cost ratio of the static cuts (balance_submerged), and the one fix runout/psm_cuts
+/// starts from. 3, not the first 1.5 (DEM + mapping 6.2 ms for 1,281 grains against fluid 7.2 ms for 2,236
+/// columns per fluid step, 1 rank; docs/PERFORMANCE.md, issue 17): the 1-rank breakdown puts the PSM
+/// collision of the covered cells in the fluid's time, so 1.5 counted a grain's mapping and DEM only. Fitted
+/// to the 2-rank breakdown of the paper column (quiet machine, 2026-12-22; docs/PERFORMANCE.md): fluid time
+/// per fluid step = a x columns + b x grains over the two ranks (768 columns and ~880 grains; 1,470 and ~400)
+/// gives a = 1.55 us per column and b = 1.21 us per grain of PSM excess; with mapping 1.50 and DEM 1.97 us
+/// per grain (1 rank), a grain costs 4.68 us = 3.0 columns. Measured side by side (bench coupled, 1 tau_c,
+/// quiet): 2-rank speed-up 1.67 with 3.0, 1.65 with 2.25, 1.60 with 1.5.
 constexpr double kGrainInColumns = 3.0;
 
 /// The one `balance` command of a submerged run on several ranks: x cuts at these fractions of the box.
@@ -165,6 +158,12 @@ void balance_at(LammpsSession& lmp, const std::vector<double>& fractions) {
   lmp.command("balance 1.0 x" + cuts);
 }
 
+/// Several ranks, submerged: the grain-count cuts of balance_ranks leave the water-only end of the tank to
+/// the last rank, while the fluid is most of a coupled step. Static x cuts that give every rank the same
+/// cost instead, counting a lattice column as 1 and a grain as kGrainInColumns columns (above), and no
+/// dynamic grain balancing; fix lbm/psm follows the cuts, and fix runout/psm_cuts re-sets them during the
+/// run. Before the coupling fix: the collapse runs in the instance rebuilt from the t = 0 checkpoint
+/// (resume_instance), so its cuts are those of the final box.
 void balance_submerged(LammpsSession& lmp, const FluidPlan& plan) {
   const int ranks = lmp.ranks();
   if (ranks == 1) return;
@@ -214,9 +213,9 @@ std::vector<std::string> psm_cuts_commands(const LammpsSession& lmp, const CaseG
   if (lmp.ranks() == 1) return {};
   const long long every = std::max(1LL, std::llround(kCutsIntervalTauC * geo.tau_c / plan.dt_dem));
   // timer full: the CPU times the fix measures by (no effect on the dynamics).
-  return {"timer full", "fix cuts all runout/psm_cuts every " + std::to_string(every) +
-                            " fluid fluid ratio " + num(ratio) + " threshold " + num(kCutsThreshold) +
-                            " measure no"};
+  return {"timer full", "fix " + std::string(kPsmCutsFix) + " all runout/psm_cuts every " +
+                            std::to_string(every) + " fluid fluid ratio " + num(ratio) + " threshold " +
+                            num(kCutsThreshold) + " measure no"};
 }
 
 constexpr const char* kRestartFile = run_layout::kColumnRestartFile;
@@ -667,7 +666,8 @@ std::unique_ptr<LammpsSession> resume_instance(const CaseSpec& spec, MPI_Comm co
   // fix runout/psm_cuts exists on several ranks only and holds no state of the run's (its cuts and ratio are
   // in the manifest): a checkpoint of another rank count (--other-ranks) may lack it or have it.
   const auto without_cuts = [](std::vector<std::string> fixes) {
-    fixes.erase(std::remove(fixes.begin(), fixes.end(), "cuts runout/psm_cuts"), fixes.end());
+    fixes.erase(std::remove(fixes.begin(), fixes.end(), std::string(kPsmCutsFix) + " runout/psm_cuts"),
+                fixes.end());
     return fixes;
   };
   const std::vector<std::string> expected =

@@ -64,6 +64,8 @@ struct PreparedColumn {
 inline constexpr const char* kBaseFix = "base";
 inline constexpr const char* kLeftWallFix = "left";
 inline constexpr const char* kGateFix = "gate";
+/// Fix ID of fix runout/psm_cuts (submerged runs on several ranks: the cuts re-set during the run).
+inline constexpr const char* kPsmCutsFix = "cuts";
 
 /// A deposited column stands behind a gate at L_i until the collapse; a column from a file has none.
 inline bool has_gate(const CaseSpec& spec) { return !spec.column.from_file; }

@@ -157,27 +157,7 @@ void FixLbmPsm::follow_cuts() {
     // The new block's solid nodes of the last fluid step (its next step's previous geometry, for the
     // covered and uncovered nodes), from every rank's discs of that step: the block may hold columns that
     // no disc of this rank's last mapping reached.
-    std::vector<double> discs;
-    for (const MappedDisc& d : mapped_)
-      discs.insert(discs.end(), {static_cast<double>(d.tag), d.cx, d.cy, d.r, d.vx, d.vy, d.omega});
-    const int n = static_cast<int>(discs.size());
-    std::vector<int> dcounts(nprocs), ddispls(nprocs);
-    MPI_Allgather(&n, 1, MPI_INT, dcounts.data(), 1, MPI_INT, world);
-    int total = 0;
-    for (int r = 0; r < nprocs; ++r) ddispls[r] = total, total += dcounts[r];
-    std::vector<double> gathered(static_cast<std::size_t>(total));
-    MPI_Allgatherv(discs.data(), n, MPI_DOUBLE, gathered.data(), dcounts.data(), ddispls.data(), MPI_DOUBLE,
-                   world);
-    // A disc near a cut was mapped on both sides (the same values): once each, in tag order.
-    std::vector<MappedDisc> all_discs;
-    for (std::size_t k = 0; k + 6 < gathered.size(); k += 7)
-      all_discs.push_back({static_cast<long>(gathered[k]), gathered[k + 1], gathered[k + 2], gathered[k + 3],
-                           gathered[k + 4], gathered[k + 5], gathered[k + 6]});
-    std::sort(all_discs.begin(), all_discs.end(),
-              [](const MappedDisc& a, const MappedDisc& b) { return a.tag < b.tag; });
-    all_discs.erase(std::unique(all_discs.begin(), all_discs.end(),
-                                [](const MappedDisc& a, const MappedDisc& b) { return a.tag == b.tag; }),
-                    all_discs.end());
+    const std::vector<MappedDisc> all_discs = gathered_discs(false, true);
     lbm::IbbField& field = fresh->ibb();
     field.clear();
     const double lo = block_.col0, hi = block_.col0 + config.nx;
@@ -527,13 +507,6 @@ void FixLbmPsm::gather_lattice() {
   const int ghost_left = block_.first - block_.col0;
   std::vector<double> mine(static_cast<std::size_t>(block_.owned) * per_column);
   s.copy_columns_out(ghost_left, block_.owned, mine.data());
-  // The owned discs of the last mapping, for the coverage of the whole lattice.
-  std::vector<double> discs;
-  for (std::size_t k = 0; k < mapped_.size(); ++k) {
-    if (local_of_mapped_[k] >= atom->nlocal) continue;
-    const MappedDisc& d = mapped_[k];
-    discs.insert(discs.end(), {static_cast<double>(d.tag), d.cx, d.cy, d.r, d.vx, d.vy, d.omega});
-  }
   const int nprocs = comm->nprocs;
   const int block[2] = {block_.first, block_.owned};
   std::vector<int> blocks(2 * static_cast<std::size_t>(nprocs));
@@ -547,17 +520,9 @@ void FixLbmPsm::gather_lattice() {
   if (comm->me == 0) all.resize(static_cast<std::size_t>(params_.nx) * per_column);
   MPI_Gatherv(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, all.data(), counts.data(),
               displs.data(), MPI_DOUBLE, 0, world);
-  const int ndisc = static_cast<int>(discs.size());
-  std::vector<int> dcounts(nprocs), ddispls(nprocs);
-  MPI_Gather(&ndisc, 1, MPI_INT, dcounts.data(), 1, MPI_INT, 0, world);
-  int total = 0;
-  for (int r = 0; r < nprocs; ++r) {
-    ddispls[r] = total;
-    total += dcounts[r];
-  }
-  std::vector<double> all_discs(comm->me == 0 ? static_cast<std::size_t>(total) : 0);
-  MPI_Gatherv(discs.data(), ndisc, MPI_DOUBLE, all_discs.data(), dcounts.data(), ddispls.data(), MPI_DOUBLE,
-              0, world);
+  // The owned discs of the last mapping, for the coverage of the whole lattice, in tag order (the same
+  // whatever the rank count).
+  const std::vector<MappedDisc> all_discs = gathered_discs(true, false);
   if (comm->me != 0) return;
   if (!whole_) {
     whole_ = std::make_unique<lbm::Solver>(setup_.config);
@@ -565,29 +530,59 @@ void FixLbmPsm::gather_lattice() {
   }
   whole_->copy_columns_in(0, params_.nx, all.data());
   whole_->set_step_count(s.step_count());
-  // In tag order, the same whatever the rank count.
-  std::vector<std::size_t> order(all_discs.size() / 7);
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return all_discs[7 * a] < all_discs[7 * b]; });
   if (params_.coupling == FluidCoupling::ibb) {
     // The covered nodes of the last step (is_covered(), the fields' solid cells), as one rank has them.
     lbm::IbbField& field = whole_->ibb();
     field.clear();
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      const double* d = &all_discs[7 * order[k]];
-      field.add_disc(static_cast<int>(k), d[1], d[2], d[3], d[4], d[5], d[6], static_cast<long>(d[0]));
+    for (std::size_t k = 0; k < all_discs.size(); ++k) {
+      const MappedDisc& d = all_discs[k];
+      field.add_disc(static_cast<int>(k), d.cx, d.cy, d.r, d.vx, d.vy, d.omega, d.tag);
     }
     whole_->map_ibb();
     return;
   }
   lbm::PsmField& field = whole_->psm();
   field.clear();
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    const double* d = &all_discs[7 * order[k]];
-    field.add_disc(static_cast<int>(k), d[1], d[2], d[3], d[4], d[5], d[6]);
+  for (std::size_t k = 0; k < all_discs.size(); ++k) {
+    const MappedDisc& d = all_discs[k];
+    field.add_disc(static_cast<int>(k), d.cx, d.cy, d.r, d.vx, d.vy, d.omega);
   }
   field.finalize();
+}
+
+std::vector<FixLbmPsm::MappedDisc> FixLbmPsm::gathered_discs(bool owned_only, bool to_all) {
+  std::vector<double> mine;
+  for (std::size_t k = 0; k < mapped_.size(); ++k) {
+    if (owned_only && local_of_mapped_[k] >= atom->nlocal) continue;
+    const MappedDisc& d = mapped_[k];
+    mine.insert(mine.end(), {static_cast<double>(d.tag), d.cx, d.cy, d.r, d.vx, d.vy, d.omega});
+  }
+  const int nprocs = comm->nprocs, n = static_cast<int>(mine.size());
+  std::vector<int> counts(nprocs), displs(nprocs);
+  if (to_all)
+    MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  else
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
+  int total = 0;
+  for (int r = 0; r < nprocs; ++r) {
+    displs[r] = total;
+    total += counts[r];
+  }
+  std::vector<double> all(to_all || comm->me == 0 ? static_cast<std::size_t>(total) : 0);
+  if (to_all)
+    MPI_Allgatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, world);
+  else
+    MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, world);
+  std::vector<MappedDisc> discs;
+  for (std::size_t k = 0; k + 6 < all.size(); k += 7)
+    discs.push_back(
+        {static_cast<long>(all[k]), all[k + 1], all[k + 2], all[k + 3], all[k + 4], all[k + 5], all[k + 6]});
+  const auto by_tag = [](const MappedDisc& a, const MappedDisc& b) { return a.tag < b.tag; };
+  std::sort(discs.begin(), discs.end(), by_tag);
+  discs.erase(std::unique(discs.begin(), discs.end(),
+                          [](const MappedDisc& a, const MappedDisc& b) { return a.tag == b.tag; }),
+              discs.end());
+  return discs;
 }
 
 FixLbmPsm::State FixLbmPsm::state() const {
@@ -614,29 +609,7 @@ FixLbmPsm::State FixLbmPsm::global_state() {
   st.stored_sum = {total[0], total[1]};
   st.applied_sum = {total[2], total[3]};
   // The discs their owners mapped, in tag order.
-  std::vector<double> discs;
-  for (std::size_t k = 0; k < mapped_.size(); ++k) {
-    if (local_of_mapped_[k] >= atom->nlocal) continue;
-    const MappedDisc& d = mapped_[k];
-    discs.insert(discs.end(), {static_cast<double>(d.tag), d.cx, d.cy, d.r, d.vx, d.vy, d.omega});
-  }
-  const int nprocs = comm->nprocs, n = static_cast<int>(discs.size());
-  std::vector<int> counts(nprocs), displs(nprocs);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
-  int total_n = 0;
-  for (int r = 0; r < nprocs; ++r) {
-    displs[r] = total_n;
-    total_n += counts[r];
-  }
-  std::vector<double> gathered(comm->me == 0 ? static_cast<std::size_t>(total_n) : 0);
-  MPI_Gatherv(discs.data(), n, MPI_DOUBLE, gathered.data(), counts.data(), displs.data(), MPI_DOUBLE, 0,
-              world);
-  st.mapped.clear();
-  for (std::size_t k = 0; k + 6 < gathered.size(); k += 7)
-    st.mapped.push_back({static_cast<long>(gathered[k]), gathered[k + 1], gathered[k + 2], gathered[k + 3],
-                         gathered[k + 4], gathered[k + 5], gathered[k + 6]});
-  std::sort(st.mapped.begin(), st.mapped.end(),
-            [](const MappedDisc& a, const MappedDisc& b) { return a.tag < b.tag; });
+  st.mapped = gathered_discs(true, false);
   return st;
 }
 

@@ -144,6 +144,10 @@ class FixLbmPsm : public LAMMPS_NS::Fix {
   void decompose(lbm::SolverConfig& config);
   /// Collective: when LAMMPS's cuts moved (balance, fix balance, change_box), the blocks follow them.
   void follow_cuts();
+  /// Collective: the discs of the last mapping from every rank, in tag order, each once (a disc near a cut is
+  /// mapped on both sides, with the same values). `owned_only`: each from its owner's copy only. On rank 0
+  /// (`to_all` false; empty elsewhere) or on every rank.
+  std::vector<MappedDisc> gathered_discs(bool owned_only, bool to_all);
   /// The ghost cutoff the mapping needs (several ranks): largest hydrodynamic radius + 2 cells + skin.
   void raise_ghost_cutoff();
   /// Several ranks: the halo part of the solver exchanged with both neighbours (nonblocking MPI).
