@@ -47,6 +47,12 @@ testing::SceneSpec scene_spec() {
   return s;
 }
 
+// Round-off bounds of a decomposed run against one rank (measured values and why these bounds: in
+// expect_matches_one_rank): relative momentum at the worst step and grain velocity, position [m] (a grain is
+// 6e-4 m across), population.
+constexpr double kMomentumBound = 1e-12, kVelocityBound = 1e-12, kPositionBound = 1e-15,
+                 kPopulationBound = 1e-13;
+
 /// How far a decomposed run's end state lies from the whole run's: grain velocities relative to the largest
 /// speed, positions [m], populations (rank 0, the gathered lattice `a` against the whole run's `b`).
 struct EndStateDifference {
@@ -127,10 +133,10 @@ void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testin
   // ranks after 120 coupled steps (ibb: 3.6e-15, 3.5e-15, 3.5e-18 m, 6e-16; its lever arms to the wall points
   // are also rounded from the block's coordinates). The bounds leave a factor ~100 for another CPU's
   // contraction choices.
-  EXPECT_LT(worst_momentum / scale, 1e-12);
-  EXPECT_LT(worst_v, 1e-12);
-  EXPECT_LT(worst_x, 1e-15);  // [m], a grain is 6e-4 across
-  EXPECT_LT(worst_f, 1e-13);
+  EXPECT_LT(worst_momentum / scale, kMomentumBound);
+  EXPECT_LT(worst_v, kVelocityBound);
+  EXPECT_LT(worst_x, kPositionBound);
+  EXPECT_LT(worst_f, kPopulationBound);
   std::printf(
       "%s, %d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position "
       "%.3g m, population %.3g\n",
@@ -212,8 +218,8 @@ void expect_restore_continues(const testing::SceneSpec& s, const char* what) {
   const double worst_v = d.velocity, worst_f = d.population;
   // Round-off as in MatchesOneRankStepByStepAndAtTheEnd (same bounds). Without the stored loads for 3 DEM
   // steps the grains' velocities were off by 6e-3 relative (measured at 2 ranks).
-  EXPECT_LT(worst_v, 1e-12);
-  EXPECT_LT(worst_f, 1e-13);
+  EXPECT_LT(worst_v, kVelocityBound);
+  EXPECT_LT(worst_f, kPopulationBound);
   std::printf("%s, restored on %d ranks vs uninterrupted: grain velocity %.3g relative, population %.3g\n",
               what, ranks, worst_v, worst_f);
 }
@@ -283,8 +289,8 @@ TEST(Decomposed, SettlingDiscOnACutReachesTheOneRankTerminalVelocity) {
       "drag / buoyant weight %.5f (1 rank %.5f)\n",
       ranks, speed, speed_whole, worst / speed_whole, drag / buoyant_weight,
       whole->fix().load_of(1).fy / buoyant_weight);
-  EXPECT_GT(speed_whole, 1e-3);           // it settles: Re ~ 20 means ~0.012 m/s
-  EXPECT_LT(worst / speed_whole, 1e-12);  // round-off, as in MatchesOneRankStepByStepAndAtTheEnd
+  EXPECT_GT(speed_whole, 1e-3);                    // it settles: Re ~ 20 means ~0.012 m/s
+  EXPECT_LT(worst / speed_whole, kVelocityBound);  // round-off, as in MatchesOneRankStepByStepAndAtTheEnd
   EXPECT_NEAR(drag / whole->fix().load_of(1).fy, 1.0, 1e-10);
   EXPECT_NEAR(drag / buoyant_weight, 1.0, 0.02);  // terminal: the drag carries the buoyant weight
 }
@@ -364,10 +370,10 @@ TEST(Decomposed, CutsReSetByCostDuringTheRunFollowTheGrains) {
   const double worst_v = d.velocity, worst_x = d.position, worst_f = d.population;
   EXPECT_EQ(a.step_count(), b.step_count());
   // The bounds of MatchesOneRankStepByStepAndAtTheEnd.
-  EXPECT_LT(worst_momentum / scale, 1e-12);
-  EXPECT_LT(worst_v, 1e-12);
-  EXPECT_LT(worst_x, 1e-15);
-  EXPECT_LT(worst_f, 1e-13);
+  EXPECT_LT(worst_momentum / scale, kMomentumBound);
+  EXPECT_LT(worst_v, kVelocityBound);
+  EXPECT_LT(worst_x, kPositionBound);
+  EXPECT_LT(worst_f, kPopulationBound);
   std::printf(
       "%d ranks, %ld re-sets of the cuts, vs 1 rank: momentum %.3g relative (worst step), grain velocity "
       "%.3g relative, position %.3g m, population %.3g\n",
