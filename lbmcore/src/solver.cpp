@@ -327,16 +327,45 @@ namespace {
   return v;
 }
 [[gnu::always_inline]] inline simd::VecD vload(const float* p) {
+#if defined(__AVX512F__)
+  // One 256-bit load and one vcvtps2pd ymm -> zmm: GCC 12 splits __builtin_convertvector into two 128-bit
+  // conversions and an insert (4 instructions per population). Float to double is exact either way.
+  return reinterpret_cast<simd::VecD>(_mm512_maskz_cvtps_pd(0xFF, _mm256_loadu_ps(p)));
+#else
   simd::VecF v;
   std::memcpy(&v, p, sizeof v);
   return __builtin_convertvector(v, simd::VecD);
+#endif
 }
 [[gnu::always_inline]] inline void vstore(double* p, simd::VecD v) { std::memcpy(p, &v, sizeof v); }
+// Rounded to float in the current rounding mode (vcvtpd2ps), as static_cast<float> in store_pop.
+[[gnu::always_inline]] inline simd::VecF to_float(simd::VecD v) {
+  return __builtin_convertvector(v, simd::VecF);
+}
 [[gnu::always_inline]] inline void vstore(float* p, simd::VecD v) {
-  const simd::VecF w = __builtin_convertvector(v, simd::VecF);
+  const simd::VecF w = to_float(v);
   std::memcpy(p, &w, sizeof w);
 }
 [[gnu::always_inline]] inline simd::VecD vbroadcast(double x) { return simd::VecD{} + x; }
+
+// A pair of vectors of 8 cells as one simd::VecD2 and back (memcpy: register moves; GCC 12 makes lane by lane
+// stack copies of __builtin_shufflevector between the two widths).
+[[gnu::always_inline]] inline simd::VecD2 join(simd::VecD lo, simd::VecD hi) {
+  simd::VecD2 v;
+  std::memcpy(&v, &lo, sizeof lo);
+  std::memcpy(reinterpret_cast<char*>(&v) + sizeof lo, &hi, sizeof hi);
+  return v;
+}
+[[gnu::always_inline]] inline simd::VecD low_half(simd::VecD2 v) {
+  simd::VecD h;
+  std::memcpy(&h, &v, sizeof h);
+  return h;
+}
+[[gnu::always_inline]] inline simd::VecD high_half(simd::VecD2 v) {
+  simd::VecD h;
+  std::memcpy(&h, reinterpret_cast<const char*>(&v) + sizeof h, sizeof h);
+  return h;
+}
 
 // Storage access: populations are kept as double, or as float shifted by the weights (f - w_q); all
 // arithmetic is in double either way.
@@ -349,10 +378,25 @@ namespace {
   p[i] = static_cast<float>(v - kW[q]);
 }
 
+// v + x in every lane, rounded once as the plain sum is. With AVX-512 an FMA v * 1 + x: the product is exact,
+// so the result is bit-identical, and it runs on the multiply pipes instead of the add pipes, which the
+// moment sums of the collision keep busy (AMD Zen 4: two of each; issue 18).
+[[gnu::always_inline]] inline simd::VecD add_weight(simd::VecD v, double x) {
+#if defined(__AVX512F__)
+  __m512d r;
+  std::memcpy(&r, &v, sizeof r);
+  r = _mm512_fmadd_pd(r, _mm512_set1_pd(1.0), _mm512_set1_pd(x));
+  std::memcpy(&v, &r, sizeof v);
+  return v;
+#else
+  return v + x;
+#endif
+}
+
 template <class T>
 [[gnu::always_inline]] inline simd::VecD load_vec(const T* p, int q) {
   if constexpr (std::is_same_v<T, float>) {
-    return vload(p) + kW[q];
+    return add_weight(vload(p), kW[q]);
   } else {
     return vload(p);
   }
@@ -394,27 +438,35 @@ template <class T>
 #endif
 }
 
-// One 64-byte line of 16 floats from an aligned buffer, streamed or stored.
-[[gnu::always_inline]] inline void store_line(float* p, const float* line, bool nt) {
-  if (!nt) {
-    std::memcpy(p, line, 64);
-    return;
-  }
+// Non-temporal store of one 64-byte line of 16 floats, the 8 cells of lo then the 8 of hi, from registers:
+// one 512-bit streaming store, or two back to back. Staging the halves through a stack buffer (two 256-bit
+// stores, then one 512-bit load) defeats store-to-load forwarding, a stall per population that made the
+// float kernel slower than the double one (issue 18). p is aligned to 64 bytes.
+[[gnu::always_inline]] inline void stream_line(float* p, simd::VecF lo, simd::VecF hi) {
 #if defined(__AVX512F__)
-  _mm512_stream_ps(p, _mm512_load_ps(line));
+  typedef float Line __attribute__((vector_size(64)));
+  const Line line = __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  _mm512_stream_ps(p, reinterpret_cast<__m512>(line));
 #elif defined(__AVX__)
-  _mm256_stream_ps(p, _mm256_load_ps(line));
-  _mm256_stream_ps(p + 8, _mm256_load_ps(line + 8));
+  __m256 x[2];
+  std::memcpy(&x[0], &lo, sizeof x[0]);
+  std::memcpy(&x[1], &hi, sizeof x[1]);
+  _mm256_stream_ps(p, x[0]);
+  _mm256_stream_ps(p + 8, x[1]);
 #elif LBMCORE_HAVE_SSE2
-  for (int k = 0; k < 16; k += 4) _mm_stream_ps(p + k, _mm_load_ps(line + k));
+  __m128 x[4];
+  std::memcpy(&x[0], &lo, sizeof lo);
+  std::memcpy(&x[2], &hi, sizeof hi);
+  for (int k = 0; k < 4; ++k) _mm_stream_ps(p + 4 * k, x[k]);
 #else
-  std::memcpy(p, line, 64);
+  std::memcpy(p, &lo, sizeof lo);
+  std::memcpy(p + 8, &hi, sizeof hi);
 #endif
 }
 
 template <class T>
 [[gnu::always_inline]] inline void store_vec(T* p, int q, simd::VecD v, bool nt) {
-  if constexpr (std::is_same_v<T, float>) v -= kW[q];
+  if constexpr (std::is_same_v<T, float>) v = add_weight(v, -kW[q]);
   if (nt) {
     stream_vec(p, v);
   } else {
@@ -570,30 +622,77 @@ void Solver::bulk_kernel(const Op& op_in, const T* src, T* dst, const std::ptrdi
       if (nt) {
         for (; (a % kLine) != 0 && a < e; ++a) scalar_cell(a, next_psm(a), loads);
       }
-      if constexpr (kLine == kL) {
+      // Pull and collide the 16 cells from v on, none of them covered, as one simd::VecD2: the two halves'
+      // chains (loads, moments, 1/rho, relaxation, stores) interleave in program order, so the out-of-order
+      // core overlaps the latencies one vector's chain leaves exposed. Lane for lane the operations of
+      // collide_vector in the same order, so the same results (the same FMA contractions, which a pair of
+      // overloaded operators does not keep: C++ leaves the order of their operands' evaluation open).
+      const auto collide_pair = [&](std::size_t v, simd::VecD2 * f) __attribute__((always_inline)) {
+#pragma GCC unroll 9
+        for (int q = 0; q < kQ; ++q)
+          f[q] = join(load_vec(src + v + off[q], q), load_vec(src + v + kL + off[q], q));
+        simd::VecD2 fx = join(vbroadcast(fx0), vbroadcast(fx0)), fy = join(vbroadcast(fy0), vbroadcast(fy0));
+        if constexpr (kCellForce) {
+          fx += join(vload(cfx + v), vload(cfx + v + kL));
+          fy += join(vload(cfy + v), vload(cfy + v + kL));
+        }
+        vop.template collide<kForce>(f, fx, fy);
+      };
+      // Stores 16 cells of single precision from v on (lo: the first 8), rounded as store_pop (f - w_q). With
+      // streaming stores each population's 16 floats fill one cache line, written in one go, so that no
+      // write-combining buffer is left half full while the other 8 populations are written (a partial line
+      // evicted from it costs a read-modify-write in memory).
+      const auto store_pair = [&](std::size_t v, int q, simd::VecD lo, simd::VecD hi, auto stream)
+          __attribute__((always_inline)) {
+        if constexpr (decltype(stream)::value) {
+          stream_line(dst + woff[q] + v, to_float(add_weight(lo, -kW[q])), to_float(add_weight(hi, -kW[q])));
+        } else {
+          store_vec(dst + woff[q] + v, q, lo, false);
+          store_vec(dst + woff[q] + v + kL, q, hi, false);
+        }
+      };
+      // The store kind is a compile-time constant in each copy of the loops below: a runtime flag is
+      // reloaded after every store (they may alias it).
+      // Double precision: one vector of 8 cells per iteration (the pair loop measured slower there; issue
+      // 18).
+      const auto vector_loop = [&](auto stream) __attribute__((always_inline)) {
         for (; a + kL <= e; a += kL) {
           VecD f[kQ];
           collide_vector(a, f);
 #pragma GCC unroll 9
-          for (int q = 0; q < kQ; ++q) store_vec(dst + woff[q] + a, q, f[q], nt);
+          for (int q = 0; q < kQ; ++q) store_vec(dst + woff[q] + a, q, f[q], decltype(stream)::value);
         }
-      } else {
-        // Single precision: 8 cells fill half a cache line. Two vectors make a whole line per population,
-        // stored back to back, so that no write-combining buffer is left half full while the other 8
-        // populations are written (a partial line evicted from it costs a read-modify-write in memory).
-        for (; a + kLine <= e; a += kLine) {
-          VecD f[kQ];
-          alignas(64) float line[kQ][kLine];
-          collide_vector(a, f);
+      };
+      // Single precision: 16 cells per iteration, as a pair (collide_pair), or as two vectors where cells are
+      // covered (psm_collide_lanes) or the stores stream (the pair measured slower there: 270 -> 250 M/s,
+      // 2236 x 447, MRT, 1 thread).
+      const auto pair_loop = [&](auto stream) __attribute__((always_inline)) {
+        for (; a + 2 * kL <= e; a += 2 * kL) {
+          if (decltype(stream)::value || (pk < pend && row + cells[pk].i < a + 2 * kL)) {
+            VecD lo[kQ], f[kQ];
+            collide_vector(a, lo);
+            collide_vector(a + kL, f);
 #pragma GCC unroll 9
-          for (int q = 0; q < kQ; ++q) vstore(line[q], f[q] - kW[q]);
-          collide_vector(a + kL, f);
+            for (int q = 0; q < kQ; ++q) store_pair(a, q, lo[q], f[q], stream);
+          } else {
+            simd::VecD2 f[kQ];
+            collide_pair(a, f);
 #pragma GCC unroll 9
-          for (int q = 0; q < kQ; ++q) {
-            vstore(line[q] + kL, f[q] - kW[q]);
-            store_line(reinterpret_cast<float*>(dst + woff[q] + a), line[q], nt);
+            for (int q = 0; q < kQ; ++q) store_pair(a, q, low_half(f[q]), high_half(f[q]), stream);
           }
         }
+      };
+      if constexpr (kLine == kL) {
+        if (nt) {
+          vector_loop(std::true_type{});
+        } else {
+          vector_loop(std::false_type{});
+        }
+      } else if (nt) {
+        pair_loop(std::true_type{});  // the last < 16 cells one by one: no half line streamed
+      } else {
+        pair_loop(std::false_type{});
+        vector_loop(std::false_type{});
       }
       for (; a < e; ++a) scalar_cell(a, next_psm(a), loads);
     }

@@ -132,3 +132,51 @@ TEST(Collision, UnforcedPathEqualsForcedPathWithZeroForce) {
   lbm::BgkCollision<false>{t, 0.0}(b.data(), 0.0, 0.0);
   for (int q = 0; q < kQ; ++q) EXPECT_NEAR(a[q], b[q], 1e-14) << "q = " << q;
 }
+
+TEST(Collision, VectorPairEqualsVectorLaneForLane) {
+  // The single-precision bulk kernel collides 16 cells as one simd::VecD2 and must give exactly what 8-cell
+  // simd::VecD vectors give (the same operations and FMA contractions lane for lane): f32 results are
+  // bit-identical whichever loop a cell falls in.
+  auto check = [](const auto& op, bool force) {
+    std::mt19937 gen(23);
+    std::uniform_real_distribution<double> d(-0.05, 0.05);
+    for (int trial = 0; trial < 200; ++trial) {
+      lbm::simd::VecD f[kQ], fx, fy;
+      lbm::simd::VecD2 g[kQ], gx, gy;
+      for (int l = 0; l < 2 * lbm::simd::kLanes; ++l) {
+        const auto cell = random_cell(static_cast<unsigned>(trial * 16 + l));
+        const double ax = 1e-4 * d(gen), ay = 1e-4 * d(gen);
+        for (int q = 0; q < kQ; ++q) g[q][l] = cell[q] * (1.0 + d(gen));
+        gx[l] = ax, gy[l] = ay;
+      }
+      for (int half = 0; half < 2; ++half) {
+        for (int l = 0; l < lbm::simd::kLanes; ++l) {
+          for (int q = 0; q < kQ; ++q) f[q][l] = g[q][half * lbm::simd::kLanes + l];
+          fx[l] = gx[half * lbm::simd::kLanes + l], fy[l] = gy[half * lbm::simd::kLanes + l];
+        }
+        lbm::simd::VecD2 h[kQ];
+        for (int q = 0; q < kQ; ++q) h[q] = g[q];
+        if (force) {
+          op.template collide<true>(f, fx, fy);
+          op.template collide<true>(h, gx, gy);
+        } else {
+          op.template collide<false>(f, fx, fy);
+          op.template collide<false>(h, gx, gy);
+        }
+        for (int q = 0; q < kQ; ++q) {
+          for (int l = 0; l < lbm::simd::kLanes; ++l) {
+            ASSERT_EQ(f[q][l], h[q][half * lbm::simd::kLanes + l]) << "q = " << q << ", lane " << l;
+          }
+        }
+      }
+    }
+  };
+  for (const bool force : {false, true}) {
+    check(lbm::BgkCollision<false>{0.51, 0.15}, force);
+    check(lbm::BgkCollision<true>{0.51, 0.15}, force);
+    check(lbm::TrtCollision<false>{0.51, 0.25, 0.15}, force);
+    check(lbm::TrtCollision<true>{0.51, 0.25, 0.15}, force);
+    check(lbm::MrtCollision<false>{0.504, lbm::MrtRates{}, 0.15}, force);
+    check(lbm::MrtCollision<true>{0.504, lbm::MrtRates{}, 0.15}, force);
+  }
+}

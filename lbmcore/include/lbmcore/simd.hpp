@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 #if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
@@ -16,6 +17,9 @@ inline constexpr int kLanes = 8;
 typedef double VecD __attribute__((vector_size(8 * kLanes)));
 typedef float VecF __attribute__((vector_size(4 * kLanes)));
 typedef long long VecMask __attribute__((vector_size(8 * kLanes)));
+/// Two vectors of cells as one (16 lanes): GCC and Clang split every operation into its two halves, one after
+/// the other, so two independent cells' dependency chains interleave (Solver::bulk_kernel's pair loop).
+typedef double VecD2 __attribute__((vector_size(16 * kLanes)));
 
 /// True for GCC/Clang vector-extension types (neither arithmetic nor class types, but subscriptable).
 template <class V>
@@ -41,6 +45,14 @@ template <class V>
 #if defined(__AVX512F__)
     if constexpr (std::is_same_v<V, VecD>)
       return reinterpret_cast<V>(_mm512_maskz_sqrt_pd(0xFF, reinterpret_cast<__m512d>(x)));
+    if constexpr (std::is_same_v<V, VecD2>) {
+      VecD half[2];
+      std::memcpy(half, &x, sizeof x);
+      half[0] = sqrt(half[0]);
+      half[1] = sqrt(half[1]);
+      std::memcpy(&x, half, sizeof x);
+      return x;
+    }
 #endif
     V r = x;
     for (int l = 0; l < static_cast<int>(sizeof(V) / sizeof(x[0])); ++l) r[l] = std::sqrt(x[l]);
