@@ -38,6 +38,18 @@ void IbbField::add_disc(int particle, double cx, double cy, double r, double vx,
   finalized_ = false;
 }
 
+namespace {
+
+// Nodes i whose centre x = i + 0.5 can lie within `radius` of cx on a row at offset dy from the centre,
+// widened by `margin` nodes on either side: [ia, ib] (a few nodes about cx where none can).
+void chord(double cx, double dy, double radius, int margin, int& ia, int& ib) {
+  const double half = std::sqrt(std::max(0.0, radius * radius - dy * dy));
+  ia = static_cast<int>(std::floor(cx - 0.5 - half)) - margin;
+  ib = static_cast<int>(std::ceil(cx - 0.5 + half)) + margin;
+}
+
+}  // namespace
+
 void IbbField::finalize(const std::vector<std::int32_t>& blocked) {
   const std::size_t n = static_cast<std::size_t>(nx_) * ny_;
   if (owner_.empty()) {
@@ -51,11 +63,16 @@ void IbbField::finalize(const std::vector<std::int32_t>& blocked) {
     const long key = state_[static_cast<std::size_t>(p)].key;
     if (key >= 0) index_of_key_.emplace(key, p);
   }
+  // This step's index of each of the last step's discs, looked up once per disc rather than per solid node.
+  now_index_.resize(keys_.size());
+  for (std::size_t before = 0; before < keys_.size(); ++before) {
+    const long key = keys_[before];
+    const auto it = key < 0 ? index_of_key_.end() : index_of_key_.find(key);
+    now_index_[before] =
+        key < 0 ? static_cast<std::int32_t>(before) : (it == index_of_key_.end() ? kAbsent : it->second);
+  }
   const auto now_index = [&](std::int32_t before) {
-    const long key = static_cast<std::size_t>(before) < keys_.size() ? keys_[before] : -1;
-    if (key < 0) return before;
-    const auto it = index_of_key_.find(key);
-    return it == index_of_key_.end() ? kAbsent : it->second;
+    return static_cast<std::size_t>(before) < now_index_.size() ? now_index_[before] : before;
   };
   for (std::uint32_t idx : previous_solid_nodes_) previous_owner_[idx] = -1;
   for (std::uint32_t idx : solid_nodes_) previous_owner_[idx] = now_index(owner_[idx]), owner_[idx] = -1;
@@ -82,7 +99,11 @@ void IbbField::finalize(const std::vector<std::int32_t>& blocked) {
     for (int j = j0; j <= j1; ++j) {
       const int wj = wrap(j, ny_, periodic_y_);
       if (wj < 0) continue;
-      for (int i = i0; i <= i1; ++i) {
+      // Only the row's chord can pass the test below: visit it, widened by a node on either side of the
+      // rounding, and keep the exact test so that the nodes and their order are those of the whole row.
+      int ia, ib;
+      chord(s.cx, j + 0.5 - s.cy, s.r, 1, ia, ib);
+      for (int i = std::max(i0, ia); i <= std::min(i1, ib); ++i) {
         const int wi = wrap(i, nx_, periodic_x_);
         if (wi < 0) continue;
         const double dx = i + 0.5 - s.cx, dy = j + 0.5 - s.cy;
@@ -110,10 +131,18 @@ void IbbField::finalize(const std::vector<std::int32_t>& blocked) {
               i1 = static_cast<int>(std::ceil(s.cx + s.r)) + 1;
     const int j0 = static_cast<int>(std::floor(s.cy - s.r)) - 1,
               j1 = static_cast<int>(std::ceil(s.cy + s.r)) + 1;
+    // The test below takes the minimum image of the arm; where no periodic axis is shorter than the disc's
+    // reach that image is the unwrapped offset (up to rounding), and only the row's chord of radius
+    // r + 1.5 (widened by two nodes) can pass it. Else the whole row.
+    const double reach = s.r + 1.5;
+    const bool chords =
+        (!periodic_x_ || 2.0 * (reach + 3.0) < nx_) && (!periodic_y_ || 2.0 * (reach + 3.0) < ny_);
     for (int j = j0; j <= j1; ++j) {
       const int fj = wrap(j, ny_, periodic_y_);
       if (fj < 0) continue;
-      for (int i = i0; i <= i1; ++i) {
+      int ia = i0, ib = i1;
+      if (chords) chord(s.cx, j + 0.5 - s.cy, reach, 2, ia, ib);
+      for (int i = std::max(i0, ia); i <= std::min(i1, ib); ++i) {
         const int fi = wrap(i, nx_, periodic_x_);
         if (fi < 0) continue;
         const std::size_t f = static_cast<std::size_t>(fj) * nx_ + fi;

@@ -1110,13 +1110,21 @@ void Solver::ibb_kernel(const Op& op, const T* src, T* dst) {
   const auto& start = field.link_start();
   std::vector<ParticleLoad>& loads = field.mutable_loads();
   IbbField::Exchange& ex = field.mutable_exchange();
+  std::ptrdiff_t pull_offset[kQ];  // x - c_q is this many nodes before x
+  for (int q = 0; q < kQ; ++q) pull_offset[q] = static_cast<std::ptrdiff_t>(kCy[q]) * nx + kCx[q];
   for (std::size_t k = 0; k < nodes.size(); ++k) {
     const std::size_t idx = nodes[k];
     const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
     // A ghost node's links are the neighbour block's (their momentum exchange is counted once, there).
     if (is_ghost_column(i)) continue;
     double f[kQ];
-    gather(src, i, j, f, nullptr, kSameSlot);  // fixed obstacles and sides as usual; cut links replaced below
+    if (bulk_[idx]) {
+      // All 8 neighbours inside the grid and not fixed obstacles, off the Zou-He rows (classify()): gather()
+      // reduces to the plain pull f_q(x) = f*_q(x - c_q), so take it without the side and obstacle tests.
+      for (int q = 0; q < kQ; ++q) f[q] = load_pop(src, q, pop(q, idx) - pull_offset[q]);
+    } else {
+      gather(src, i, j, f, nullptr, kSameSlot);  // fixed obstacles and sides; cut links replaced below
+    }
     double rho = 0.0;
     for (int q = 0; q < kQ; ++q) rho += load_pop(src, q, pop(q, idx));
     for (std::uint32_t l = start[k]; l < start[k + 1]; ++l) {

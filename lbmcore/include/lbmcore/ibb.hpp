@@ -137,6 +137,7 @@ class IbbField {
   std::uint32_t epoch_ = 0;
   std::vector<long> keys_;  // keys by index of the last finalize() (-1: none)
   std::unordered_map<long, std::int32_t> index_of_key_;
+  std::vector<std::int32_t> now_index_;  // by index of the last finalize(): this step's index (or kAbsent)
   std::vector<ParticleLoad> loads_;
   Exchange exchange_;
 };
