@@ -1112,8 +1112,19 @@ void Solver::ibb_kernel(const Op& op, const T* src, T* dst) {
   IbbField::Exchange& ex = field.mutable_exchange();
   std::ptrdiff_t pull_offset[kQ];  // x - c_q is this many nodes before x
   for (int q = 0; q < kQ; ++q) pull_offset[q] = static_cast<std::ptrdiff_t>(kCy[q]) * nx + kCx[q];
+  // The bulk pass streamed the whole grid through the caches before this, so every boundary node's pull
+  // misses: fetch the populations a few nodes ahead (a hint only, values unchanged).
+  constexpr std::size_t kAhead = 4;
+  const auto prefetch_node = [&](std::size_t at) {
+    for (int q = 0; q < kQ; ++q) {
+      __builtin_prefetch(src + pop(q, at) - pull_offset[q]);
+      __builtin_prefetch(src + pop(q, at));
+      __builtin_prefetch(dst + pop(q, at), 1);
+    }
+  };
   for (std::size_t k = 0; k < nodes.size(); ++k) {
     const std::size_t idx = nodes[k];
+    if (k + kAhead < nodes.size()) prefetch_node(nodes[k + kAhead]);
     const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
     // A ghost node's links are the neighbour block's (their momentum exchange is counted once, there).
     if (is_ghost_column(i)) continue;
@@ -1171,7 +1182,12 @@ void Solver::ibb_kernel(const Op& op, const T* src, T* dst) {
     for (int q = 0; q < kQ; ++q) store_pop(dst, q, pop(q, idx), f[q]);
   }
   // Covered nodes: equilibrium at rho = 1 and the rigid-body velocity, so that they stay finite.
-  for (const std::uint32_t idx : field.solid_nodes()) {
+  const auto& solid = field.solid_nodes();
+  for (std::size_t k = 0; k < solid.size(); ++k) {
+    const std::size_t idx = solid[k];
+    if (k + 2 * kAhead < solid.size()) {
+      for (int q = 0; q < kQ; ++q) __builtin_prefetch(dst + pop(q, solid[k + 2 * kAhead]), 1);
+    }
     const int i = static_cast<int>(idx % nx), j = static_cast<int>(idx / nx);
     if (is_ghost_column(i)) continue;  // the neighbour's: its halo brings the reset values
     double rx, ry, ux, uy;
