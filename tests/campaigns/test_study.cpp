@@ -107,6 +107,33 @@ TEST(Study, QuickModelsIsTheQuickStudyUnderBothModels) {
   }
 }
 
+// Every study committed in campaigns/ parses, validates and expands, and is named after its file: a change
+// to the case model or the schema that invalidates one (a renamed field, a tightened stability limit) fails
+// here instead of when a researcher runs it. Run ids are unique within each study.
+TEST(Study, EveryCommittedStudyLoadsAndIsNamedAfterItsFile) {
+  std::size_t studies = 0;
+  for (const auto& entry : fs::directory_iterator(source("campaigns"))) {
+    const fs::path& path = entry.path();
+    if (path.extension() != ".json" || path.filename() == "study.schema.json") continue;
+    SCOPED_TRACE(path.filename().string());
+    Study study;
+    try {
+      study = load_study(path, default_schema_path());
+    } catch (const InputError& e) {
+      ADD_FAILURE() << e.what();
+      continue;
+    }
+    ++studies;
+    EXPECT_EQ(study.name, path.stem().string());
+    EXPECT_FALSE(study.description.empty());
+    ASSERT_FALSE(study.runs.empty());
+    std::set<std::string> ids;
+    for (const auto& r : study.runs) ids.insert(r.id);
+    EXPECT_EQ(ids.size(), study.runs.size());
+  }
+  EXPECT_GE(studies, 14u);  // the studies of campaigns/README.md
+}
+
 // The schema's name pattern and the database's rule for imported studies are one rule (issue 19 row 15).
 TEST(Study, TheSchemaNamePatternIsTheDatabaseRule) {
   std::ifstream in(default_schema_path());
