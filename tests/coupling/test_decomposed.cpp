@@ -75,6 +75,47 @@ EndStateDifference end_state_difference(const GrainState& g, const GrainState& h
   return d;
 }
 
+// The decomposed scene and (rank 0) the whole one stepped side by side, one fluid step at a time, keeping the
+// worst difference of their total momenta relative to the largest momentum of the whole run.
+struct SideBySide {
+  testing::CoupledScene& split;
+  testing::CoupledScene* whole;  // rank 0 only
+  int substeps;
+  double worst_momentum = 0.0, scale = 0.0;
+
+  void fluid_step() {
+    split.run(substeps);
+    const auto p = total_momentum(split);  // collective
+    if (!whole) return;
+    whole->run(substeps);
+    const auto q = total_momentum(*whole);
+    scale = std::max(scale, std::hypot(q[0], q[1]));
+    worst_momentum = std::max(worst_momentum, std::hypot(p[0] - q[0], p[1] - q[1]));
+  }
+  // Gathers the decomposed end state (collective) and, on rank 0, asserts it and the worst step's momentum
+  // against the whole run within the round-off bounds above; prints the measured differences after `label`.
+  void expect_end_states_match(const std::string& label) {
+    const GrainState g = split.lmp().gather();
+    split.fix().gather_lattice();
+    if (!whole) return;
+    const GrainState h = whole->lmp().gather();
+    ASSERT_EQ(g.size(), h.size());
+    const lbm::Solver& a = split.fix().lattice();
+    const lbm::Solver& b = whole->fix().solver();
+    ASSERT_EQ(a.nx(), b.nx());
+    EXPECT_EQ(a.step_count(), b.step_count());
+    const EndStateDifference d = end_state_difference(g, h, a, b);
+    EXPECT_LT(worst_momentum / scale, kMomentumBound);
+    EXPECT_LT(d.velocity, kVelocityBound);
+    EXPECT_LT(d.position, kPositionBound);
+    EXPECT_LT(d.population, kPopulationBound);
+    std::printf(
+        "%s vs 1 rank: momentum %.3g relative (worst step), grain velocity %.3g relative, position %.3g m, "
+        "population %.3g\n",
+        label.c_str(), worst_momentum / scale, d.velocity, d.position, d.population);
+  }
+};
+
 // Runs the scene decomposed and whole (rank 0) for 120 fluid steps with a `balance` halfway and asserts the
 // round-off agreement below; prepare sets the grains' velocities (and anything else) in both.
 void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testing::CoupledScene&),
@@ -90,7 +131,7 @@ void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testin
   EXPECT_EQ(split.fix().decomposed(), ranks > 1);
   split.run(0);
   if (whole) whole->run(0);
-  double worst_momentum = 0.0, scale = 0.0;
+  SideBySide run{split, whole.get(), s.substeps};
   constexpr int kFluidSteps = 120;
   int moved = 0;  // ranks whose block moved with LAMMPS's cuts
   for (int k = 0; k < kFluidSteps; ++k) {
@@ -105,26 +146,8 @@ void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testin
       int mine = split.fix().block_origin() != before ? 1 : 0;
       MPI_Allreduce(&mine, &moved, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
     }
-    split.run(s.substeps);
-    const auto p = total_momentum(split);
-    if (whole) {
-      whole->run(s.substeps);
-      const auto q = total_momentum(*whole);
-      scale = std::max(scale, std::hypot(q[0], q[1]));
-      worst_momentum = std::max(worst_momentum, std::hypot(p[0] - q[0], p[1] - q[1]));
-    }
+    run.fluid_step();
   }
-  const GrainState g = split.lmp().gather();
-  split.fix().gather_lattice();
-  if (rank != 0) return;
-  const GrainState h = whole->lmp().gather();
-  ASSERT_EQ(g.size(), h.size());
-  const lbm::Solver& a = split.fix().lattice();
-  const lbm::Solver& b = whole->fix().solver();
-  ASSERT_EQ(a.nx(), b.nx());
-  const EndStateDifference d = end_state_difference(g, h, a, b);
-  const double worst_v = d.velocity, worst_x = d.position, worst_f = d.population;
-  EXPECT_EQ(a.step_count(), b.step_count());
   if (ranks > 1) {
     EXPECT_GT(moved, 0) << "balance did not move the blocks";
   }
@@ -133,14 +156,7 @@ void expect_matches_one_rank(const testing::SceneSpec& s, void (*prepare)(testin
   // ranks after 120 coupled steps (ibb: 3.6e-15, 3.5e-15, 3.5e-18 m, 6e-16; its lever arms to the wall points
   // are also rounded from the block's coordinates). The bounds leave a factor ~100 for another CPU's
   // contraction choices.
-  EXPECT_LT(worst_momentum / scale, kMomentumBound);
-  EXPECT_LT(worst_v, kVelocityBound);
-  EXPECT_LT(worst_x, kPositionBound);
-  EXPECT_LT(worst_f, kPopulationBound);
-  std::printf(
-      "%s, %d ranks vs 1: momentum %.3g relative (worst step), grain velocity %.3g relative, position "
-      "%.3g m, population %.3g\n",
-      what, ranks, worst_momentum / scale, worst_v, worst_x, worst_f);
+  run.expect_end_states_match(std::string(what) + ", " + std::to_string(ranks) + " ranks");
 }
 
 void set_velocities(testing::CoupledScene& sc) {
@@ -316,23 +332,19 @@ TEST(Decomposed, CutsReSetByCostDuringTheRunFollowTheGrains) {
   split.lmp().command("fix cuts all runout/psm_cuts every 20 fluid fluid ratio 20 threshold 1.01 measure no");
   std::unique_ptr<testing::CoupledScene> whole;
   if (rank == 0) whole = std::make_unique<testing::CoupledScene>(s, MPI_COMM_SELF);
-  const auto set_velocities = [](testing::CoupledScene& sc) {
-    sc.lmp().command("velocity all set 0.015 -0.005 0");
-    sc.lmp().command("set atom 2 omega 0 0 40");
-  };
   set_velocities(split);
   if (whole) set_velocities(*whole);
   split.run(0);
   if (whole) whole->run(0);
   const FixPsmCuts& cuts = cuts_fix(split.lmp());
   const std::vector<int> first_cuts = split.fix().lammps_cuts();
-  double worst_momentum = 0.0, scale = 0.0;
+  SideBySide run{split, whole.get(), s.substeps};
   constexpr int kFluidSteps = 160;
   long resets = 0;
   int block_moves = 0, worse = 0;
   int origin = split.fix().block_origin();
   for (int k = 0; k < kFluidSteps; ++k) {
-    split.run(s.substeps);
+    run.fluid_step();
     if (cuts.stats().resets > resets) {
       resets = cuts.stats().resets;
       if (!(cuts.stats().imbalance_after < cuts.stats().imbalance_before)) ++worse;
@@ -342,42 +354,18 @@ TEST(Decomposed, CutsReSetByCostDuringTheRunFollowTheGrains) {
       ++block_moves;
       origin = split.fix().block_origin();
     }
-    const auto p = total_momentum(split);
-    if (whole) {
-      whole->run(s.substeps);
-      const auto q = total_momentum(*whole);
-      scale = std::max(scale, std::hypot(q[0], q[1]));
-      worst_momentum = std::max(worst_momentum, std::hypot(p[0] - q[0], p[1] - q[1]));
-    }
   }
   int moves_all = 0;
   MPI_Allreduce(&block_moves, &moves_all, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
-  const GrainState g = split.lmp().gather();
-  split.fix().gather_lattice();
   EXPECT_GE(resets, 2) << "the cuts were re-set " << resets << " times";
   EXPECT_EQ(worse, 0) << "a re-set did not make the predicted cost more even";
   EXPECT_NE(split.fix().lammps_cuts(), first_cuts);
   EXPECT_GE(moves_all, 2) << "the lattice's blocks did not follow the cuts";
   // Equal shares to within one column (1 + a grain's 20) over the mean share (96 columns + 5 grains).
   EXPECT_LE(cuts.stats().imbalance_after, 1.0 + 21.0 / (196.0 / ranks)) << "predicted max/mean at the end";
-  if (rank != 0) return;
-  const GrainState h = whole->lmp().gather();
-  ASSERT_EQ(g.size(), h.size());
-  const lbm::Solver& a = split.fix().lattice();
-  const lbm::Solver& b = whole->fix().solver();
-  ASSERT_EQ(a.nx(), b.nx());
-  const EndStateDifference d = end_state_difference(g, h, a, b);
-  const double worst_v = d.velocity, worst_x = d.position, worst_f = d.population;
-  EXPECT_EQ(a.step_count(), b.step_count());
   // The bounds of MatchesOneRankStepByStepAndAtTheEnd.
-  EXPECT_LT(worst_momentum / scale, kMomentumBound);
-  EXPECT_LT(worst_v, kVelocityBound);
-  EXPECT_LT(worst_x, kPositionBound);
-  EXPECT_LT(worst_f, kPopulationBound);
-  std::printf(
-      "%d ranks, %ld re-sets of the cuts, vs 1 rank: momentum %.3g relative (worst step), grain velocity "
-      "%.3g relative, position %.3g m, population %.3g\n",
-      ranks, resets, worst_momentum / scale, worst_v, worst_x, worst_f);
+  run.expect_end_states_match(std::to_string(ranks) + " ranks, " + std::to_string(resets) +
+                              " re-sets of the cuts,");
 }
 
 // A re-set of the cuts is no LAMMPS init: the wall fix's Tsuji damping is not converted again, and a disc
